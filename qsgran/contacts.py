@@ -1,0 +1,164 @@
+"""Contacts and contact forces as aligned arrays.
+
+A contact c joins grains i < j through the image shift m of j (see
+:mod:`qsgran.cell`): branch r = x_j - x_i + H m, normal n = r/|r| pointing from i
+to j, overlap (normal deflection) h = R_i + R_j - |r|. The force f = F_N n + F_T
+is the force exerted on j by i; F_N >= 0 is repulsive (compression positive).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .checks import as_array
+from .errors import InputError
+from .packing import Packing
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """Pairs of grains in contact (or within a gap), aligned arrays of length Nc.
+
+    Attributes
+    ----------
+    ij : ndarray of int64, shape (Nc, 2)
+        Grain indices with i < j.
+    image : ndarray of int64, shape (Nc, d)
+        Integer image shift m of grain j.
+    branch : ndarray, shape (Nc, d)
+        r = x_j - x_i + H m.
+    normal : ndarray, shape (Nc, d)
+        n = r / |r|.
+    overlap : ndarray, shape (Nc,)
+        h = R_i + R_j - |r| (negative for a gap).
+    """
+
+    ij: np.ndarray
+    image: np.ndarray
+    branch: np.ndarray
+    normal: np.ndarray
+    overlap: np.ndarray
+
+    def __len__(self):
+        return len(self.ij)
+
+    @property
+    def d(self):
+        """Space dimension."""
+        return self.branch.shape[1]
+
+    def subset(self, mask):
+        """Contacts selected by a boolean mask or an index array."""
+        return Contacts(self.ij[mask], self.image[mask], self.branch[mask],
+                        self.normal[mask], self.overlap[mask])
+
+
+@dataclass(frozen=True)
+class Forces:
+    """Contact forces aligned with a :class:`Contacts` object.
+
+    Attributes
+    ----------
+    fn : ndarray, shape (Nc,)
+        Normal force F_N (>= 0 without adhesion).
+    ft : ndarray, shape (Nc, d)
+        Tangential force vector F_T, orthogonal to the normal.
+    """
+
+    fn: np.ndarray
+    ft: np.ndarray
+
+    def __post_init__(self):
+        fn = as_array(self.fn, "fn", shape=(None,))
+        ft = as_array(self.ft, "ft", shape=(len(fn), None))
+        object.__setattr__(self, "fn", fn)
+        object.__setattr__(self, "ft", ft)
+
+    def __len__(self):
+        return len(self.fn)
+
+    def vectors(self, contacts):
+        """Force vectors f = F_N n + F_T on j from i, shape (Nc, d)."""
+        return self.fn[:, None] * contacts.normal + self.ft
+
+    def subset(self, mask):
+        """Forces selected by a boolean mask or an index array."""
+        return Forces(self.fn[mask], self.ft[mask])
+
+
+def contacts_from_pairs(packing, ij, image=None):
+    """Build :class:`Contacts` for given pairs (and image shifts).
+
+    Parameters
+    ----------
+    packing : Packing
+    ij : array_like of int, shape (Nc, 2)
+    image : array_like of int, shape (Nc, d), optional
+        Image shifts; the minimum image is used when omitted.
+    """
+    n, d = packing.n, packing.d
+    ij = np.asarray(ij, dtype=np.int64).reshape(-1, 2)
+    if len(ij) and (ij.min() < 0 or ij.max() >= n):
+        raise InputError(f"ij: grain indices must lie in [0, {n}), the packing has N = {n} grains")
+    if np.any(ij[:, 0] == ij[:, 1]):
+        raise InputError("ij: a grain cannot touch itself (i == j)")
+    dx = packing.x[ij[:, 1]] - packing.x[ij[:, 0]]
+    if image is None:
+        branch, image = packing.cell.minimum_image(dx)
+    else:
+        image = np.asarray(image, dtype=np.int64).reshape(-1, d)
+        if len(image) != len(ij):
+            raise InputError(f"image: expected shape ({len(ij)}, {d}), got {image.shape}")
+        branch = dx + image @ packing.cell.H.T
+    swap = ij[:, 0] > ij[:, 1]
+    ij = np.where(swap[:, None], ij[:, ::-1], ij)
+    image = np.where(swap[:, None], -image, image)
+    branch = np.where(swap[:, None], -branch, branch)
+    length = np.linalg.norm(branch, axis=1)
+    overlap = packing.radii[ij[:, 0]] + packing.radii[ij[:, 1]] - length
+    normal = branch / np.maximum(length, 1e-300)[:, None]
+    return Contacts(ij, image, branch, normal, overlap)
+
+
+def find_contacts(packing, gap=0.0):
+    """All pairs whose surfaces are closer than ``gap`` (overlap h > -gap).
+
+    Parameters
+    ----------
+    packing : Packing
+    gap : float
+        Distance between surfaces below which a pair is listed, in the units of
+        the positions; 0 lists touching or overlapping pairs.
+
+    Returns
+    -------
+    Contacts
+        Sorted by (i, j).
+
+    Notes
+    -----
+    Pairs are searched in fractional coordinates with a periodic k-d tree (radius
+    scaled by the largest singular value of H^{-1}, which bounds the fractional
+    length of any vector of the cutoff length), then the nearest image is taken
+    in real space. The cell must be wider than twice the cutoff so that each pair
+    has a single image in contact.
+    """
+    gap = float(gap)
+    if not np.isfinite(gap) or gap < 0:
+        raise InputError(f"gap: must be a finite distance >= 0, got {gap}")
+    cell = packing.cell
+    cutoff = 2.0 * packing.radii.max() + gap
+    if np.any(cell.widths() <= 2.0 * cutoff):
+        raise InputError("cell: the periodic cell is narrower than twice the contact range; "
+                         "use a larger cell (replicate the packing)")
+    s = cell.fractional(packing.x)
+    s = s - np.floor(s)
+    s[s >= 1.0] = 0.0
+    radius = cutoff * np.linalg.norm(cell.inverse, 2)
+    pairs = cKDTree(s, boxsize=1.0).query_pairs(radius, output_type="ndarray")
+    contacts = contacts_from_pairs(packing, pairs)
+    keep = contacts.overlap > -gap
+    if gap == 0.0:
+        keep = contacts.overlap > 0.0
+    order = np.lexsort((contacts.ij[keep, 1], contacts.ij[keep, 0]))
+    return contacts.subset(np.flatnonzero(keep)[order])

@@ -1,0 +1,365 @@
+"""Contact laws: a value composed of normal, tangential, friction and damping parts.
+
+Each part is a small frozen dataclass with stateless, vectorised kernels. A law is
+saved as its registry names plus parameters (:meth:`ContactLaw.to_dict`) and
+rebuilt with :func:`from_dict` or :func:`from_name`.
+
+Evaluation order per contact and step (the DEM kernels implement the same order,
+and tests compare them with :func:`update_tangential`):
+
+1. normal elastic force F_N^e(h) and stiffness K_N(h);
+2. normal viscous force -alpha_N V_N with alpha_N = 2 zeta sqrt(m* K_N) (seed,
+   "viscous dissipation"), and F_N = max(0, F_N^e + F_N^v);
+3. tangential stiffness K_T(h); if K_T decreased since the last step, the elastic
+   F_T is rescaled by K_T(new)/K_T(old) (Agnolin & Roux 2007 I; Elata & Berryman
+   1996), so that unloading never creates energy;
+4. F_T += K_T du_T (objective rotation of F_T is done by the DEM);
+5. Coulomb projection onto the disk |F_T| <= mu F_N^e (elastic part only, the
+   seed's choice; or the total normal force);
+6. tangential viscous force -alpha_T V_T added after the projection.
+
+References
+----------
+J.-N. Roux, lecture notes "Generation, compression, quasistatic deformation of
+model granular materials" (shared/seed); I. Agnolin & J.-N. Roux, PRE 76, 061302
+(2007); K. L. Johnson, Contact Mechanics (CUP, 1985), sections 4.2 and 7.2.
+"""
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .checks import positive
+from .errors import InputError
+
+
+def reduced_diameter(radius_i, radius_j):
+    """Hertz diameter a* = 2 a_i a_j / (a_i + a_j) = 4 R_i R_j / (R_i + R_j)."""
+    return 4.0 * radius_i * radius_j / (radius_i + radius_j)
+
+
+def reduced_mass(m_i, m_j):
+    """m* = m_i m_j / (m_i + m_j)."""
+    return m_i * m_j / (m_i + m_j)
+
+
+@dataclass(frozen=True)
+class LinearNormal:
+    """Linear normal elasticity F_N = K_N h with constant K_N."""
+
+    kn: float
+    name = "linear"
+
+    def __post_init__(self):
+        positive(self.kn, "kn")
+
+    def force(self, h, a_star):
+        """Elastic normal force K_N h (h > 0 in contact)."""
+        return self.kn * np.maximum(h, 0.0) + 0.0 * a_star
+
+    def stiffness(self, h, a_star):
+        """K_N, independent of h."""
+        return np.full(np.broadcast(h, a_star).shape, self.kn)
+
+
+@dataclass(frozen=True)
+class HertzNormal:
+    """Hertz law F_N = (E~/3) sqrt(a*) h^(3/2), K_N = (E~/2) sqrt(a* h).
+
+    Parameters
+    ----------
+    e_tilde : float
+        E~ = E / (1 - nu^2) (seed, "normal elasticity"). In reduced units
+        (a = 1, P = 1) E~ = kappa^(3/2).
+
+    Examples
+    --------
+    >>> law = HertzNormal(3.0)
+    >>> float(law.force(1.0, 1.0)), float(law.stiffness(1.0, 1.0))
+    (1.0, 1.5)
+    """
+
+    e_tilde: float
+    name = "hertz"
+
+    def __post_init__(self):
+        positive(self.e_tilde, "e_tilde")
+
+    def force(self, h, a_star):
+        """F_N = (E~/3) sqrt(a*) h^(3/2) for h > 0, else 0."""
+        hp = np.maximum(h, 0.0)
+        return self.e_tilde / 3.0 * np.sqrt(a_star) * hp * np.sqrt(hp)
+
+    def stiffness(self, h, a_star):
+        """K_N = dF_N/dh = (E~/2) sqrt(a* h)."""
+        return self.e_tilde / 2.0 * np.sqrt(a_star * np.maximum(h, 0.0))
+
+
+@dataclass(frozen=True)
+class LinearTangential:
+    """Constant tangential stiffness K_T."""
+
+    kt: float
+    name = "linear"
+
+    def __post_init__(self):
+        positive(self.kt, "kt", allow_zero=True)
+
+    def stiffness(self, kn):
+        """K_T, independent of the normal stiffness."""
+        return np.full(np.shape(kn), self.kt)
+
+
+@dataclass(frozen=True)
+class MindlinTangential:
+    """Mindlin no-slip stiffness K_T = 2(1 - nu)/(2 - nu) K_N(h).
+
+    The initial slope of the Cattaneo-Mindlin curve (Johnson 1985, eq. 7.39 with
+    K_N = 2 E* b), used for every tangential displacement (the seed's
+    simplification: K_T independent of du_T).
+    """
+
+    nu: float
+    name = "mindlin"
+
+    def __post_init__(self):
+        if not (-1.0 < float(self.nu) < 0.5):
+            raise InputError(f"nu: Poisson's ratio must lie in (-1, 0.5), got {self.nu}")
+
+    @property
+    def ratio(self):
+        """K_T / K_N = 2(1 - nu)/(2 - nu)."""
+        return 2.0 * (1.0 - self.nu) / (2.0 - self.nu)
+
+    def stiffness(self, kn):
+        """K_T = ratio * K_N."""
+        return self.ratio * np.asarray(kn)
+
+
+@dataclass(frozen=True)
+class Coulomb:
+    """Coulomb friction |F_T| <= mu F_N.
+
+    Parameters
+    ----------
+    mu : float
+        Friction coefficient, >= 0 (``inf`` for no sliding).
+    on : {"elastic", "total"}
+        Which normal force bounds F_T: the elastic part (default, the seed's
+        choice) or the total including the viscous force.
+    """
+
+    mu: float
+    on: str = "elastic"
+
+    def __post_init__(self):
+        positive(self.mu, "mu", allow_zero=True, allow_inf=True)
+        if self.on not in ("elastic", "total"):
+            raise InputError(f"on: the Coulomb condition applies to 'elastic' or 'total', got {self.on!r}")
+
+
+@dataclass(frozen=True)
+class ViscousDamping:
+    """Viscous forces -alpha_N V_N and -alpha_T V_T.
+
+    alpha_N = 2 zeta sqrt(m* K_N), alpha_T = 2 zeta_t sqrt(m* K_T); with the linear
+    law the normal restitution coefficient is e_N = exp(-pi zeta / sqrt(1 - zeta^2))
+    (seed, "viscous dissipation"), and with Hertz contacts it does not depend on
+    the impact velocity.
+    """
+
+    zeta: float = 0.0
+    zeta_t: float = 0.0
+
+    def __post_init__(self):
+        positive(self.zeta, "zeta", allow_zero=True)
+        positive(self.zeta_t, "zeta_t", allow_zero=True)
+
+    def restitution_linear(self):
+        """Normal restitution coefficient of the linear law (zeta < 1), else 0."""
+        if self.zeta >= 1.0:
+            return 0.0
+        return float(np.exp(-np.pi * self.zeta / np.sqrt(1.0 - self.zeta ** 2)))
+
+
+NORMAL = {"linear": LinearNormal, "hertz": HertzNormal}
+TANGENTIAL = {"linear": LinearTangential, "mindlin": MindlinTangential}
+
+
+@dataclass(frozen=True)
+class ContactLaw:
+    """Normal x tangential x friction x damping, plus the rescale option.
+
+    Parameters
+    ----------
+    normal : LinearNormal or HertzNormal
+    tangential : LinearTangential or MindlinTangential
+    friction : Coulomb
+    damping : ViscousDamping
+    rescale : bool
+        Rescale the elastic F_T by K_T(new)/K_T(old) when K_T decreases
+        (default on, the seed's energy fix).
+    """
+
+    normal: object
+    tangential: object
+    friction: Coulomb = field(default_factory=lambda: Coulomb(0.0))
+    damping: ViscousDamping = field(default_factory=ViscousDamping)
+    rescale: bool = True
+
+    def __post_init__(self):
+        if type(self.normal) not in NORMAL.values():
+            raise InputError(f"normal: expected one of {sorted(NORMAL)}, got {self.normal!r}")
+        if type(self.tangential) not in TANGENTIAL.values():
+            raise InputError(f"tangential: expected one of {sorted(TANGENTIAL)}, got {self.tangential!r}")
+
+    @property
+    def name(self):
+        """Registry name, e.g. ``"hertz-mindlin"``."""
+        return f"{self.normal.name}-{self.tangential.name}"
+
+    @property
+    def mu(self):
+        """Friction coefficient."""
+        return self.friction.mu
+
+    def stiffnesses(self, h, a_star):
+        """Contact stiffnesses (K_N, K_T) at deflection h."""
+        kn = self.normal.stiffness(h, a_star)
+        return kn, self.tangential.stiffness(kn)
+
+    def with_friction(self, mu):
+        """The same law with another friction coefficient."""
+        return ContactLaw(self.normal, self.tangential, Coulomb(mu, self.friction.on),
+                          self.damping, self.rescale)
+
+    def to_dict(self):
+        """Plain dict (names and parameters) for storage in HDF5 attributes."""
+        return {"normal": self.normal.name, **{f"normal.{k}": v for k, v in asdict(self.normal).items()},
+                "tangential": self.tangential.name,
+                **{f"tangential.{k}": v for k, v in asdict(self.tangential).items()},
+                "mu": float(self.friction.mu), "coulomb_on": self.friction.on,
+                "zeta": float(self.damping.zeta), "zeta_t": float(self.damping.zeta_t),
+                "rescale": bool(self.rescale)}
+
+
+def from_dict(spec):
+    """Rebuild a law from :meth:`ContactLaw.to_dict` output."""
+    try:
+        normal = NORMAL[spec["normal"]](**{k[7:]: float(v) for k, v in spec.items() if k.startswith("normal.")})
+        tangential = TANGENTIAL[spec["tangential"]](
+            **{k[11:]: float(v) for k, v in spec.items() if k.startswith("tangential.")})
+        return ContactLaw(normal, tangential, Coulomb(float(spec["mu"]), str(spec.get("coulomb_on", "elastic"))),
+                          ViscousDamping(float(spec.get("zeta", 0.0)), float(spec.get("zeta_t", 0.0))),
+                          bool(spec.get("rescale", True)))
+    except (KeyError, TypeError) as exc:
+        raise InputError(f"law: incomplete or unknown law description ({exc})") from None
+
+
+def from_name(name, *, kn=None, e_tilde=None, nu=0.3, kt_over_kn=None, mu=0.0, zeta=0.0, zeta_t=0.0,
+              coulomb_on="elastic", rescale=True):
+    """Build a law from its registry name ``"<normal>-<tangential>"``.
+
+    Examples
+    --------
+    >>> from_name("hertz-mindlin", e_tilde=1e6, nu=0.3, mu=0.3).name
+    'hertz-mindlin'
+    """
+    try:
+        normal_name, tangential_name = name.split("-")
+    except ValueError:
+        raise InputError(f"law: expected '<normal>-<tangential>', e.g. 'hertz-mindlin', got {name!r}") from None
+    if normal_name == "hertz":
+        normal = HertzNormal(positive(e_tilde, "e_tilde"))
+    elif normal_name == "linear":
+        normal = LinearNormal(positive(kn, "kn"))
+    else:
+        raise InputError(f"law: unknown normal part {normal_name!r}; choose from {sorted(NORMAL)}")
+    if tangential_name == "mindlin":
+        tangential = MindlinTangential(nu)
+    elif tangential_name == "linear":
+        if normal_name != "linear":
+            raise InputError("law: a linear tangential part needs a linear normal part (K_T = ratio K_N constant)")
+        ratio = MindlinTangential(nu).ratio if kt_over_kn is None else positive(kt_over_kn, "kt_over_kn",
+                                                                                  allow_zero=True)
+        tangential = LinearTangential(ratio * normal.kn)
+    else:
+        raise InputError(f"law: unknown tangential part {tangential_name!r}; choose from {sorted(TANGENTIAL)}")
+    return ContactLaw(normal, tangential, Coulomb(mu, coulomb_on), ViscousDamping(zeta, zeta_t), rescale)
+
+
+def update_tangential(ft, dut, kt_old, kt_new, fn_elastic, mu, rescale=True):
+    """One incremental step of the elastic tangential force (steps 3-5 above).
+
+    Parameters
+    ----------
+    ft : ndarray, shape (M, d) or (M,)
+        Elastic tangential force before the step (already rotated objectively).
+    dut : ndarray, same shape
+        Tangential relative displacement increment du_T.
+    kt_old, kt_new : ndarray, shape (M,)
+        Tangential stiffness at the previous and current deflection.
+    fn_elastic : ndarray, shape (M,)
+        Normal force bounding F_T (elastic part by default).
+    mu : float
+    rescale : bool
+
+    Returns
+    -------
+    ft_new : ndarray
+        F_T <- (K_T'/K_T if K_T' < K_T and rescale) F_T + K_T' du_T, then projected
+        onto |F_T| <= mu F_N.
+    sliding : ndarray of bool, shape (M,)
+        Whether the projection was active.
+    """
+    ft = np.asarray(ft, dtype=np.float64)
+    vec = ft.ndim == 2
+    kt_old = np.asarray(kt_old, dtype=np.float64)
+    kt_new = np.asarray(kt_new, dtype=np.float64)
+    factor = np.ones_like(kt_new)
+    if rescale:
+        shrink = (kt_new < kt_old) & (kt_old > 0)
+        factor = np.where(shrink, kt_new / np.where(kt_old > 0, kt_old, 1.0), 1.0)
+    expand = (lambda a: a[:, None]) if vec else (lambda a: a)
+    trial = expand(factor) * ft + expand(kt_new) * np.asarray(dut)
+    norm = np.linalg.norm(trial, axis=1) if vec else np.abs(trial)
+    limit = mu * np.maximum(np.asarray(fn_elastic, dtype=np.float64), 0.0)
+    sliding = norm > limit
+    scale = np.where(sliding, limit / np.where(norm > 0, norm, 1.0), 1.0)
+    return trial * expand(scale), sliding
+
+
+def drive_path(law, h, ut, a_star=1.0):
+    """Drive one contact along a prescribed path (h_k, u_T,k) with the DEM's rule.
+
+    The normal force follows the elastic law; the tangential force is updated
+    incrementally with :func:`update_tangential` (no damping, one tangential axis).
+
+    Parameters
+    ----------
+    law : ContactLaw
+    h, ut : array_like, shape (K,)
+        Normal deflection and tangential relative displacement along the path.
+    a_star : float
+        Hertz diameter a*.
+
+    Returns
+    -------
+    fn, ft : ndarray, shape (K,)
+        Normal and tangential forces at each point of the path.
+    work : float
+        Work done on the contact, sum of F dot du with midpoint forces: on a
+        closed path it is >= 0 when the law creates no energy.
+    """
+    h = np.asarray(h, dtype=np.float64)
+    ut = np.asarray(ut, dtype=np.float64)
+    if h.shape != ut.shape or h.ndim != 1:
+        raise InputError(f"h, ut: expected two 1-D paths of equal length, got {h.shape} and {ut.shape}")
+    fn = law.normal.force(h, a_star)
+    kt = law.tangential.stiffness(law.normal.stiffness(h, a_star))
+    ft = np.zeros_like(h)
+    for k in range(1, len(h)):
+        new, _ = update_tangential(ft[k - 1:k], ut[k:k + 1] - ut[k - 1:k], kt[k - 1:k], kt[k:k + 1],
+                                   fn[k:k + 1], law.mu, law.rescale)
+        ft[k] = new[0]
+    work = float(np.sum(0.5 * (fn[1:] + fn[:-1]) * np.diff(h) + 0.5 * (ft[1:] + ft[:-1]) * np.diff(ut)))
+    return fn, ft, work
