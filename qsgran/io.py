@@ -1,0 +1,176 @@
+"""Versioned, self-describing HDF5 files (schema ``qsgran/1``).
+
+Layout
+------
+- root attribute ``schema = "qsgran/1"``, plus ``code_version`` and free attributes
+  (law, params, material, procedure, seed, equilibrium thresholds...), stored as
+  JSON strings when not scalars;
+- ``/cell/H`` (d, d), cell vectors as columns;
+- ``/packing/x`` (N, d) Cartesian positions, ``/packing/radii`` (N,);
+- ``/contacts/ij`` (Nc, 2), ``/contacts/image`` (Nc, d) integer image shifts,
+  ``/contacts/fn`` (Nc,), ``/contacts/ft`` (Nc, d) (optional group);
+- ``/dem/*`` the DEM state needed to resume (owned by :mod:`qsgran.dem`), with its
+  own attributes.
+
+A file with only ``/cell/H``, ``/packing/x``, ``/packing/radii`` and the schema
+attribute loads; contacts are then found from the geometry. Writes go to a
+temporary file in the same folder, then replace the target atomically, so a crash
+never leaves a half-written file under the final name.
+"""
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+
+import h5py
+import numpy as np
+
+from .cell import Cell
+from .contacts import Contacts, Forces, contacts_from_pairs, find_contacts
+from .errors import FileFormatError, InputError
+from .packing import Packing
+
+SCHEMA = "qsgran/1"
+
+
+@dataclass(frozen=True)
+class Record:
+    """Everything a qsgran file holds.
+
+    Attributes
+    ----------
+    packing : Packing
+    contacts : Contacts
+        Stored contacts, or contacts found from the geometry when none are stored.
+    forces : Forces or None
+        Stored contact forces (None when the file has none).
+    dem : dict or None
+        DEM state arrays and attributes (key ``"attrs"``), or None.
+    attrs : dict
+        Root attributes, JSON strings decoded.
+    """
+
+    packing: Packing
+    contacts: Contacts
+    forces: Forces | None
+    dem: dict | None = None
+    attrs: dict = field(default_factory=dict)
+
+
+def _encode(value):
+    if isinstance(value, (str, bool, int, float, np.integer, np.floating)):
+        return value
+    return json.dumps(value, default=lambda o: o.tolist() if isinstance(o, np.ndarray) else str(o))
+
+
+def _decode(value):
+    if isinstance(value, bytes):
+        value = value.decode()
+    if isinstance(value, str) and value[:1] in "{[":
+        try:
+            return json.loads(value)
+        except json.JSONDecodeError:
+            return value
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def save(path, packing, contacts=None, forces=None, dem=None, attrs=None):
+    """Write a packing (and contacts, forces, DEM state) atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    packing : Packing
+    contacts : Contacts, optional
+    forces : Forces, optional
+        Requires ``contacts`` with the same length.
+    dem : dict, optional
+        Arrays to store under ``/dem``; the key ``"attrs"`` holds a dict of
+        attributes of that group.
+    attrs : dict, optional
+        Root attributes (scalars, strings, or JSON-serialisable values).
+    """
+    from . import __version__
+
+    if forces is not None and (contacts is None or len(forces) != len(contacts)):
+        raise InputError("forces: need contacts of the same length to save contact forces")
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".", suffix=".tmp", dir=folder)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["schema"] = SCHEMA
+            f.attrs["code_version"] = __version__
+            for key, value in (attrs or {}).items():
+                f.attrs[key] = _encode(value)
+            f.create_dataset("cell/H", data=packing.cell.H)
+            f.create_dataset("packing/x", data=packing.x)
+            f.create_dataset("packing/radii", data=packing.radii)
+            if contacts is not None:
+                f.create_dataset("contacts/ij", data=contacts.ij)
+                f.create_dataset("contacts/image", data=contacts.image)
+                if forces is not None:
+                    f.create_dataset("contacts/fn", data=forces.fn)
+                    f.create_dataset("contacts/ft", data=forces.ft)
+            if dem is not None:
+                group = f.create_group("dem")
+                for key, value in dem.items():
+                    if key == "attrs":
+                        for name, item in value.items():
+                            group.attrs[name] = _encode(item)
+                    else:
+                        group.create_dataset(key, data=np.asarray(value))
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def load(path):
+    """Read a qsgran file.
+
+    Raises
+    ------
+    FileFormatError
+        If the file is missing, not HDF5, truncated, of another schema, or lacks
+        a required dataset.
+    """
+    path = os.fspath(path)
+    if not os.path.exists(path):
+        raise FileFormatError(f"{path}: no such file")
+    try:
+        with h5py.File(path, "r") as f:
+            return _read(f, path)
+    except OSError as exc:
+        raise FileFormatError(f"{path}: not a readable HDF5 file (truncated or corrupt?): {exc}") from None
+    except KeyError as exc:
+        raise FileFormatError(f"{path}: missing dataset or group ({exc}); not a complete qsgran file") from None
+
+
+def _read(f, path):
+    schema = _decode(f.attrs.get("schema", ""))
+    if schema != SCHEMA:
+        raise FileFormatError(f"{path}: not a qsgran file (schema attribute {schema!r}, expected {SCHEMA!r})")
+    attrs = {k: _decode(v) for k, v in f.attrs.items()}
+    try:
+        packing = Packing(f["packing/x"][()], f["packing/radii"][()], Cell(f["cell/H"][()]))
+    except InputError as exc:
+        raise FileFormatError(f"{path}: invalid packing data: {exc}") from None
+    forces = None
+    if "contacts" in f:
+        contacts = contacts_from_pairs(packing, f["contacts/ij"][()], f["contacts/image"][()])
+        if "fn" in f["contacts"]:
+            forces = Forces(f["contacts/fn"][()], f["contacts/ft"][()])
+            if len(forces) != len(contacts):
+                raise FileFormatError(f"{path}: /contacts/fn has {len(forces)} entries for {len(contacts)} contacts")
+    else:
+        contacts = find_contacts(packing)
+    dem = None
+    if "dem" in f:
+        dem = {k: v[()] for k, v in f["dem"].items()}
+        dem["attrs"] = {k: _decode(v) for k, v in f["dem"].attrs.items()}
+    return Record(packing, contacts, forces, dem, attrs)
