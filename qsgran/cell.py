@@ -121,7 +121,7 @@ class Cell:
             m = m0 + np.array(offset, dtype=np.float64)
             r = dx + m @ self.H.T
             r2 = np.einsum("ij,ij->i", r, r)
-            better = r2 < best_r2 - 1e-12 * (1.0 + best_r2)
+            better = r2 < best_r2 * (1.0 - 1e-12)
             best_r2 = np.where(better, r2, best_r2)
             best_m[better] = m[better]
         image = best_m.astype(np.int64)
