@@ -1,0 +1,19 @@
+"""Contact-network linear algebra: rigidity matrix G, counts, stiffness K.
+
+Conventions (shared/methods.md section 0-1): compression positive; n from i to j;
+f is the force on j by i; rotations enter as w = R theta.
+
+Functions
+---------
+rigidity_matrix(packing, contacts, frictional=True, cell=True, rattlers=None)
+    -> (G, DofMap). Columns: translations u (N d), scaled rotations w = R theta
+    (N d(d-1)/2, frictional only), cell strain (Voigt, engineering shears,
+    3D xx yy zz yz xz xy, 2D xx yy xy). Rows per contact: normal, then the
+    tangential rows along :func:`tangent_frame` (2D t = (-n_y, n_x); 3D t_1, t_2).
+force_vector(contacts, forces, dofs) -> f with G^T f = (external force,
+    torque / R, V sigma_Voigt).
+contact_forces(f, contacts, dofs) -> Forces, the inverse map.
+"""
+from .rigidity import DofMap, VOIGT, contact_forces, force_vector, rigidity_matrix, tangent_frame
+
+__all__ = ["DofMap", "VOIGT", "contact_forces", "force_vector", "rigidity_matrix", "tangent_frame"]
