@@ -4,5 +4,10 @@ Functions over :class:`~qsgran.packing.Packing`, :class:`~qsgran.contacts.Contac
 and :class:`~qsgran.contacts.Forces` returning small frozen result objects.
 """
 from .connectivity import Connectivity, connectivity, coordination_bounds
+from .fabric import Fabric, fabric, orientation_histogram, unit_axis
+from .forces import ForceStats, force_distribution, force_statistics, mobilisation, reduced_moment
+from .stress import Stress, grain_residuals, stress, stress_relations
 
-__all__ = ["Connectivity", "connectivity", "coordination_bounds"]
+__all__ = ["Connectivity", "connectivity", "coordination_bounds", "Fabric", "fabric", "orientation_histogram",
+           "unit_axis", "ForceStats", "force_distribution", "force_statistics", "mobilisation", "reduced_moment",
+           "Stress", "grain_residuals", "stress", "stress_relations"]
