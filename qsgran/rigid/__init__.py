@@ -1,0 +1,26 @@
+"""Rigid limit kappa -> infinity: statically admissible forces under Coulomb cones.
+
+For rigid grains the contact forces are not fixed by elasticity: any f with
+G^T f = F_ext, F_N >= 0 and |F_T| <= mu F_N is possible. Questions about that set
+(is it empty? how wide is it? which load exhausts it?) are second-order cone
+programs (shared/methods.md section 3), solved here with Clarabel, through
+cvxpy (:mod:`qsgran.rigid.cvx`, readable) or its own API
+(:mod:`qsgran.rigid.direct`, fast).
+
+Functions
+---------
+admissible_set(packing, contacts, mu, stress=..., grain_forces=..., torques=...)
+    -> AdmissibleSet (G from :mod:`qsgran.network`, rattlers removed).
+solve(problem, objective, ..., method="direct") -> RigidSolution
+force_range(problem, functional) -> (min, max) of c . f
+load_factor(problem, direction) -> RigidSolution with lambda* and the collapse mechanism
+"""
+from .api import force_range, load_factor, solve
+from .mechanism import approach_rates, compatibility
+from .objectives import KINDS, normal_force_functional
+from .problem import AdmissibleSet, admissible_set, find_rattlers, load_vector
+from .solution import RigidSolution, residuals
+
+__all__ = ["AdmissibleSet", "KINDS", "RigidSolution", "admissible_set", "approach_rates", "compatibility",
+           "find_rattlers", "force_range", "load_factor", "load_vector", "normal_force_functional",
+           "residuals", "solve"]

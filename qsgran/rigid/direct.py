@@ -1,0 +1,140 @@
+"""Clarabel's own Python API: the admissible-set problems as sparse conic programs.
+
+Standard form (Goulart & Chen, arXiv:2405.12762): min (1/2) x^T P x + q^T x with
+A x + s = b, s in K. With x = f / s_F (scaled forces, :class:`Reduced`):
+
+* equilibrium rows: A = (G^T)[kept], b = F_ext[kept] / s_F, zero cone;
+* cone rows: A = -diag(mu, 1, ..., 1) per contact, b = 0, so that
+  s = (mu F_N, F_T) / s_F lies in the second-order cone of dimension d
+  (frictionless: A = -I, nonnegative cone, F_N >= 0);
+* load factor: one more column, lambda, with -F_1 / s_F in the equilibrium rows
+  and q_lambda = -1.
+
+Infeasible problems end with status PrimalInfeasible and a certificate z with
+A^T z = 0, b^T z < 0, z in K*. Its equilibrium part y gives q = -y with
+F_ext . q = -b^T z s_F > 0 and G q = -D z_cone, i.e. every contact opens at a
+rate mu times its slip rate or more: the mechanism the load excites
+(shared/methods.md section 3.3-3.4).
+"""
+import time
+
+import clarabel
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import InfeasibleError, InputError, SolverError
+from .mechanism import describe
+from .objectives import check_kind, linear_term, physical_objective, quadratic_weights
+from .solution import TOL, RigidSolution, checked
+
+SETTINGS = {"verbose": False, "tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10,
+            "tol_infeas_abs": 1e-10, "tol_infeas_rel": 1e-10, "max_iter": 200}
+
+
+def solve_direct(problem, objective="min-norm", *, stiffness=None, functional=None, direction=None,
+                 settings=None, tol=TOL):
+    """Solve one admissible-set problem with Clarabel's Python API.
+
+    Parameters
+    ----------
+    problem : AdmissibleSet
+    objective : str
+        One of :data:`qsgran.rigid.objectives.KINDS`.
+    stiffness, functional, direction
+        Data of the ``energy``, ``min``/``max`` and ``load-factor`` objectives.
+    settings : dict, optional
+        Clarabel settings overriding :data:`SETTINGS` (e.g. direct_solve_method).
+    tol : float
+        Admissibility tolerance checked on the returned forces.
+
+    Returns
+    -------
+    RigidSolution
+
+    Raises
+    ------
+    InfeasibleError
+        No admissible forces (the mechanism is attached).
+    SolverError
+        Any other status than Solved, or an unbounded objective.
+    """
+    check_kind(objective, stiffness, functional, direction)
+    extra = () if direction is None or objective != "load-factor" else (direction,)
+    red = problem.reduced(extra_loads=extra)
+    weights = quadratic_weights(red, objective, stiffness)
+    cvec = linear_term(red, objective, functional)
+    P, q, A, b, cones, m_eq = assemble(red, weights, cvec, direction if extra else None)
+    start = time.perf_counter()
+    solver = clarabel.DefaultSolver(P, q, A, b, cones, _settings(settings))
+    sol = solver.solve()
+    elapsed = time.perf_counter() - start
+    status = str(sol.status)
+    if status in ("PrimalInfeasible", "AlmostPrimalInfeasible"):
+        raise _infeasible(red, np.asarray(sol.z)[:m_eq], status, objective)
+    if status in ("DualInfeasible", "AlmostDualInfeasible"):
+        raise SolverError(f"objective: the {objective!r} problem is unbounded (Clarabel status {status}); "
+                          "the load direction never exhausts the network, or the functional has no bound")
+    if status != "Solved":
+        raise SolverError(f"Clarabel stopped with status {status} after {sol.iterations} iterations")
+    x = np.asarray(sol.x)
+    n = len(red.rows)
+    f = red.full_forces(x[:n])
+    lam = float(x[n]) if extra else None
+    load = problem.load if lam is None else problem.load + lam * np.asarray(direction, dtype=float)
+    res, cone = checked(problem, f, load, tol)
+    mech = None
+    if extra:
+        mech = red.full_mechanism(-np.asarray(sol.z)[:m_eq])
+        mech = mech / (np.asarray(direction, dtype=float) @ mech)
+    value = physical_objective(objective, f[red.rows], weights, cvec, lam)
+    return RigidSolution("optimal", objective, value, f, problem.rows_per_contact, res, cone, elapsed,
+                         int(sol.iterations), "direct", lam, mech, problem.dofs)
+
+
+def assemble(red, weights, cvec, direction):
+    """P (upper triangle, CSC), q, A (CSC), b, cone list and the number of equilibrium rows."""
+    problem = red.problem
+    n = len(red.rows)
+    extra = direction is not None
+    A_eq = red.equilibrium
+    b_eq = red.rhs(problem.load)
+    cs = problem.cone_size
+    dvec = np.tile(np.r_[problem.mu, np.ones(cs - 1)], n // cs) if problem.frictional else np.ones(n)
+    A_cone = -sp.diags(dvec, format="csc")
+    if extra:
+        A_eq = sp.hstack([A_eq, sp.csc_matrix(-red.rhs(direction)[:, None])], format="csc")
+        A_cone = sp.hstack([A_cone, sp.csc_matrix((n, 1))], format="csc")
+    A = sp.vstack([A_eq, A_cone], format="csc")
+    b = np.concatenate([b_eq, np.zeros(n)])
+    size = n + int(extra)
+    diag = np.zeros(size) if weights is None else np.r_[weights, np.zeros(int(extra))]
+    P = sp.diags(diag, format="csc") if weights is not None else sp.csc_matrix((size, size))
+    q = np.zeros(size)
+    if cvec is not None:
+        q[:n] = cvec
+    if extra:
+        q[n] = -1.0
+    cones = [clarabel.ZeroConeT(A_eq.shape[0])]
+    cones += [clarabel.SecondOrderConeT(cs)] * (n // cs) if problem.frictional else [clarabel.NonnegativeConeT(n)]
+    return P, q, A, b, cones, A_eq.shape[0]
+
+
+def _settings(overrides):
+    settings = clarabel.DefaultSettings()
+    for key, value in {**SETTINGS, **(overrides or {})}.items():
+        if not hasattr(settings, key):
+            raise InputError(f"settings: Clarabel has no setting {key!r}")
+        setattr(settings, key, value)
+    return settings
+
+
+def _infeasible(red, y, status, objective):
+    """InfeasibleError carrying the mechanism q = -y, normalised to unit work of the load."""
+    problem = red.problem
+    q = red.full_mechanism(-y)
+    work = problem.load @ q
+    if work > 0:
+        q = q / work
+    info = describe(problem, q)
+    what = "no load factor makes the load admissible" if objective == "load-factor" else "no admissible forces"
+    return InfeasibleError(f"{what} (Clarabel status {status}); the load excites a mechanism: {info}", mechanism=q)
