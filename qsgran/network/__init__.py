@@ -13,7 +13,11 @@ rigidity_matrix(packing, contacts, frictional=True, cell=True, rattlers=None)
 force_vector(contacts, forces, dofs) -> f with G^T f = (external force,
     torque / R, V sigma_Voigt).
 contact_forces(f, contacts, dofs) -> Forces, the inverse map.
+count(packing, contacts, forces=None, frictional=True, cell=True, remove_rattlers=True,
+    tol=1e-8, method="auto", vectors=False) -> Counts (rank, h, k, trivial modes,
+    gap, isostatic, self-stress states and mechanisms for small systems).
 """
+from .counts import Counts, count, find_rattlers
 from .rigidity import DofMap, VOIGT, contact_forces, force_vector, rigidity_matrix, tangent_frame
 
-__all__ = ["DofMap", "VOIGT", "contact_forces", "force_vector", "rigidity_matrix", "tangent_frame"]
+__all__ = ["Counts", "count", "find_rattlers", "DofMap", "VOIGT", "contact_forces", "force_vector", "rigidity_matrix", "tangent_frame"]

@@ -1,0 +1,230 @@
+"""Counting: rank of G, force indeterminacy h, mechanisms k, isostaticity.
+
+With c rows per contact (c = d frictional, 1 frictionless), N_c contacts and N_f
+degrees of freedom, rank r = rank G gives (Roux 2000; Calladine 1978)
+
+    h = c N_c - r   (independent self-stress states, dim ker G^T),
+    k_total = N_f - r   (dim ker G),   k = k_total - k_trivial,
+
+and the Maxwell-Calladine index theorem c N_c - N_f = h - k_total is checked on
+every count. Trivial modes: the d global translations; d(+d(d-1)/2) per grain
+left without any contact; in 3D with friction one spin per grain with exactly two
+contacts (about the line through its two contact points). A network is isostatic
+when h = 0 and k = 0.
+
+The rank is decided with the explicit relative tolerance ``tol`` on the singular
+values of G with unit-norm columns: s is zero when s <= tol s_max.
+
+* ``method="dense"``: singular values by LAPACK (reference; N_f up to a few 1000);
+  self-stress states and mechanisms are returned as vectors.
+* ``method="sparse"``: the number of eigenvalues of A = D G^T G D below
+  sigma = tol^2 s_max^2 is the number of negative pivots of A - sigma I
+  (Sylvester's law of inertia, shared/methods.md section 1.3), from a
+  nested-dissection block LDL^T (:mod:`qsgran.network.elimination`). A second count
+  at sigma (``gap_probe``)^2 certifies the gap: no singular value between
+  tol s_max and gap_probe tol s_max.
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..analysis import connectivity
+from ..errors import InputError, SolverError
+from .elimination import schur_complement
+from .rigidity import rigidity_matrix
+
+DENSE_LIMIT = 2500
+
+
+@dataclass(frozen=True)
+class Counts:
+    """Result of :func:`count`.
+
+    Attributes
+    ----------
+    n_grains, n_rattlers, n_contacts, n_dof, n_rows : int
+        All grains; removed rattlers; contacts kept; columns and rows of G.
+    rank, h, k, k_total : int
+    trivial : dict
+        Trivial zero modes: ``translations``, ``free_grains`` (modes of grains
+        without contacts), ``spins`` (two-contact spheres, 3D frictional).
+    gap : float
+        Dense: smallest nonzero singular value / s_max. Sparse: the certified
+        lower bound gap_probe * tol (no singular value in between), or the
+        threshold tol itself when the second count differs.
+    zero_max : float
+        Dense: largest singular value counted as zero / s_max (0 if none).
+        Sparse: its upper bound tol.
+    tol : float
+    method : str
+    isostatic : bool
+        h == 0 and k == 0.
+    self_stresses : ndarray (n_rows, h) or None
+        Orthonormal basis of ker G^T (dense method, ``vectors=True``).
+    mechanisms : ndarray (n_dof, k_total) or None
+        Basis of ker G in the original (unscaled) dofs, trivial modes included.
+    rattlers : ndarray of bool (N,)
+    dofs : DofMap
+    """
+
+    n_grains: int
+    n_rattlers: int
+    n_contacts: int
+    n_dof: int
+    n_rows: int
+    rank: int
+    h: int
+    k: int
+    k_total: int
+    trivial: dict
+    gap: float
+    zero_max: float
+    tol: float
+    method: str
+    isostatic: bool
+    rattlers: np.ndarray = field(repr=False)
+    dofs: object = field(repr=False)
+    self_stresses: np.ndarray | None = field(default=None, repr=False)
+    mechanisms: np.ndarray | None = field(default=None, repr=False)
+
+
+def find_rattlers(packing, contacts, forces=None, frictional=True, force_tol=1e-6):
+    """Rattlers (iterative removal) and the kept contacts, via :func:`qsgran.analysis.connectivity`.
+
+    Without forces every listed contact counts (topological rule: fewer than 2
+    contacts with friction, d + 1 without, removed until nothing changes).
+    """
+    conn = connectivity(packing, contacts, forces, frictional=frictional, tol=force_tol)
+    return conn.rattlers, conn.carrying
+
+
+def trivial_modes(packing, contacts, dofs):
+    """Count the trivial zero modes of G (see the module docstring)."""
+    n_contacts = np.bincount(contacts.ij[dofs.contacts].ravel(), minlength=packing.n)[dofs.grains]
+    per_grain = packing.d + dofs.n_rot
+    spins = int(np.sum(n_contacts == 2)) if (dofs.frictional and packing.d == 3) else 0
+    return {"translations": packing.d, "free_grains": int(np.sum(n_contacts == 0)) * per_grain, "spins": spins}
+
+
+def count(packing, contacts, forces=None, frictional=True, cell=True, remove_rattlers=True, tol=1e-8,
+          method="auto", vectors=False, force_tol=1e-6, gap_probe=1e3):
+    """Rank of G, h, k, trivial modes, spectral gap and isostaticity verdict.
+
+    Parameters
+    ----------
+    packing : Packing
+    contacts : Contacts
+    forces : Forces, optional
+        Used only to decide which contacts carry force (F_N > force_tol <F_N>)
+        when rattlers are removed; without forces every listed contact counts.
+    frictional, cell : bool
+        As in :func:`~qsgran.network.rigidity.rigidity_matrix`.
+    remove_rattlers : bool
+        Remove rattlers (and contacts that carry no force) first (default).
+    tol : float
+        Relative singular-value threshold, 0 < tol < 1.
+    method : {"auto", "dense", "sparse"}
+        "auto" is dense when N_f <= 2500.
+    vectors : bool
+        Return self-stress states and mechanisms (dense method only).
+    force_tol : float
+    gap_probe : float
+        Factor of the second (certifying) count of the sparse method.
+
+    Returns
+    -------
+    Counts
+    """
+    tol = float(tol)
+    if not (0.0 < tol < 1.0):
+        raise InputError(f"tol: the relative rank tolerance must lie in (0, 1), got {tol}")
+    if method not in ("auto", "dense", "sparse"):
+        raise InputError(f"method: expected 'auto', 'dense' or 'sparse', got {method!r}")
+    rattlers = np.zeros(packing.n, dtype=bool)
+    sub = contacts
+    if remove_rattlers:
+        rattlers, carrying = find_rattlers(packing, contacts, forces, frictional, force_tol)
+        sub = contacts.subset(carrying)
+    G, dofs = rigidity_matrix(packing, sub, frictional=frictional, cell=cell, rattlers=rattlers)
+    if method == "auto":
+        method = "dense" if dofs.n_dof <= DENSE_LIMIT else "sparse"
+    if vectors and method != "dense":
+        raise InputError("vectors: self-stress states and mechanisms need method='dense' (small systems)")
+    scale = column_scale(G)
+    if method == "dense":
+        rank, gap, zero_max, modes = _dense_rank(G, scale, tol, vectors)
+    else:
+        (rank, gap, zero_max), modes = _sparse_rank(G, scale, tol, packing, dofs, gap_probe), None
+    trivial = trivial_modes(packing, sub, dofs)
+    h, k_total = dofs.n_rows - rank, dofs.n_dof - rank
+    if h - k_total != dofs.n_rows - dofs.n_dof or min(h, k_total) < 0:
+        raise SolverError(f"Maxwell-Calladine identity violated (h = {h}, k_total = {k_total})")
+    k = k_total - sum(trivial.values())
+    stresses, mechanisms = modes if modes is not None else (None, None)
+    return Counts(packing.n, int(rattlers.sum()), len(dofs.contacts), dofs.n_dof, dofs.n_rows, int(rank), int(h),
+                  int(k), int(k_total), trivial, float(gap), float(zero_max), tol, method, bool(h == 0 and k == 0),
+                  rattlers, dofs, stresses, mechanisms)
+
+
+def column_scale(G):
+    """D = diag(1 / |column|) (1 for empty columns): every column of G D has unit norm."""
+    norms = np.sqrt(np.asarray(G.multiply(G).sum(axis=0)).ravel())
+    return np.where(norms > 0, 1.0 / np.where(norms > 0, norms, 1.0), 1.0)
+
+
+def _dense_rank(G, scale, tol, vectors):
+    """Rank, gap and (optionally) null spaces from the SVD of G D."""
+    m, n = G.shape
+    GD = G.toarray() * scale[None, :]
+    if vectors:
+        U, s, Vt = np.linalg.svd(GD, full_matrices=True)
+    else:
+        s = np.linalg.svd(GD, compute_uv=False)
+    s_max = s.max() if len(s) else 1.0
+    rank = int(np.sum(s > tol * s_max))
+    gap = s[rank - 1] / s_max if rank > 0 else 0.0
+    zero_max = s[rank] / s_max if rank < len(s) else 0.0
+    modes = None
+    if vectors:
+        modes = (U[:, rank:], scale[:, None] * Vt[rank:].T)
+    return rank, gap, zero_max, modes
+
+
+def _sparse_rank(G, scale, tol, packing, dofs, gap_probe):
+    """Rank from two inertia counts of D G^T G D - sigma I (sigma at tol and gap_probe tol)."""
+    D = sp.diags(scale)
+    A = (D @ (G.T @ G) @ D).tocsr()
+    if A.shape[0] == 0:
+        return 0, 1.0, 0.0
+    if A.shape[0] > 50:
+        start = np.random.default_rng(0).normal(size=A.shape[0])
+        lam_max = float(spla.eigsh(A, k=1, which="LA", tol=1e-3, v0=start, return_eigenvectors=False)[0])
+    else:
+        lam_max = float(np.linalg.eigvalsh(A.toarray()).max())
+    if lam_max <= 0.0:
+        return 0, 1.0, tol
+    zeros = inertia_count(A, tol ** 2 * lam_max, packing, dofs)
+    probe = inertia_count(A, (gap_probe * tol) ** 2 * lam_max, packing, dofs)
+    gap = gap_probe * tol if probe == zeros else tol
+    return dofs.n_dof - zeros, gap, tol
+
+
+def grain_dof_table(dofs):
+    """Dofs of each kept grain (n_kept, d + n_rot): translations then rotations."""
+    n = len(dofs.grains)
+    table = [np.arange(n * dofs.d).reshape(n, dofs.d)]
+    if dofs.n_rot:
+        table.append(dofs.rotations.start + np.arange(n * dofs.n_rot).reshape(n, dofs.n_rot))
+    return np.hstack(table)
+
+
+def inertia_count(A, sigma, packing, dofs):
+    """Number of eigenvalues of the symmetric matrix A below sigma (Sylvester's law)."""
+    shifted = (A - sigma * sp.eye(A.shape[0])).tocsr()
+    s = packing.cell.fractional(packing.x[dofs.grains])
+    s -= np.floor(s)
+    root = np.arange(dofs.strain.start, dofs.n_dof)
+    S, negatives = schur_complement(shifted, grain_dof_table(dofs), root, s, packing.cell.widths(), mode="inertia")
+    return negatives + int(np.sum(np.linalg.eigvalsh(S) < 0)) if len(root) else negatives

@@ -1,0 +1,196 @@
+"""Block elimination of the grain degrees of freedom: nested dissection + dense fronts.
+
+The stiffness matrix K and the Gram matrix G^T G of a contact network couple a
+grain only to the grains it touches. Ordering the grains by nested dissection
+(George 1973; here a geometric bisection of the periodic cell, the separator
+being the grains of one half that touch the other half) and eliminating them
+with dense frontal matrices (Duff & Reid 1983, the multifrontal method) gives,
+in one pass,
+
+* the Schur complement on a set of *root* dofs eliminated last (the cell strain):
+  S = A_rr - A_ri A_ii^{-1} A_ir, i.e. V C of eq. (4) when A = K;
+* the inertia of A_ii (Sylvester's law: the signs of the pivots of the block
+  LDL^T factorisation), i.e. the number of eigenvalues below sigma when
+  A = G^T G - sigma I (shared/methods.md section 1.3).
+
+Dense LAPACK/BLAS work on the fronts replaces SuperLU's sparse kernels; the
+factors are not kept (solves use :func:`scipy.sparse.linalg.splu`).
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as la
+import scipy.sparse as sp
+
+from ..errors import SolverError
+
+
+@dataclass
+class Node:
+    """A node of the dissection tree: grains eliminated here, children subtrees."""
+
+    grains: np.ndarray
+    children: list = field(default_factory=list)
+
+
+def grain_graph(A, grain_dofs):
+    """Grain adjacency (CSR, no diagonal) from the block sparsity of A."""
+    n_grains, per = grain_dofs.shape
+    owner = np.full(A.shape[0], -1)
+    owner[grain_dofs.ravel()] = np.repeat(np.arange(n_grains), per)
+    coo = A.tocoo()
+    keep = (owner[coo.row] >= 0) & (owner[coo.col] >= 0)
+    gi, gj = owner[coo.row[keep]], owner[coo.col[keep]]
+    off = gi != gj
+    graph = sp.coo_matrix((np.ones(off.sum(), dtype=np.int8), (gi[off], gj[off])), shape=(n_grains, n_grains))
+    graph = graph.tocsr()
+    graph.data[:] = 1
+    return graph
+
+
+def dissection_tree(coords, widths, graph, leaf_size=64):
+    """Nested-dissection tree by recursive bisection of the grain positions.
+
+    Parameters
+    ----------
+    coords : ndarray (n, d)
+        Fractional coordinates in [0, 1) (periodic cell).
+    widths : ndarray (d,)
+        Cell widths, to pick the longest Cartesian extent.
+    graph : csr_matrix
+        Grain adjacency.
+    leaf_size : int
+
+    Returns
+    -------
+    Node
+        Root; a child's grains are never adjacent to its sibling's.
+    """
+    def build(idx):
+        if len(idx) <= leaf_size:
+            return Node(idx)
+        extent = (coords[idx].max(axis=0) - coords[idx].min(axis=0)) * widths
+        axis = int(np.argmax(extent))
+        left = coords[idx, axis] < np.median(coords[idx, axis])
+        if left.all() or not left.any():
+            return Node(idx)
+        sub = graph[idx][:, idx]
+        touch_l = sub[left][:, ~left].getnnz(axis=1) > 0
+        touch_r = sub[~left][:, left].getnnz(axis=1) > 0
+        sep = np.zeros(len(idx), dtype=bool)
+        if touch_l.sum() <= touch_r.sum():
+            sep[np.flatnonzero(left)[touch_l]] = True
+        else:
+            sep[np.flatnonzero(~left)[touch_r]] = True
+        return Node(idx[sep], [build(idx[left & ~sep]), build(idx[~left & ~sep])])
+
+    return build(np.arange(len(coords)))
+
+
+def _postorder(node):
+    for child in node.children:
+        yield from _postorder(child)
+    yield node
+
+
+def _eliminate(M, nv, mode):
+    """Eliminate the first nv rows/cols of the dense front M.
+
+    Returns the update on the remaining block and the number of negative pivots.
+    """
+    MVV, MVB, MBB = M[:nv, :nv], M[:nv, nv:], M[nv:, nv:]
+    if nv == 0:
+        return MBB, 0
+    if mode == "cholesky" or mode == "inertia":
+        try:
+            L = la.cholesky(MVV, lower=True, check_finite=False)
+            W = la.solve_triangular(L, MVB, lower=True, check_finite=False)
+            return MBB - W.T @ W, 0
+        except la.LinAlgError:
+            if mode == "cholesky":
+                raise SolverError("stiffness matrix: a block is not positive definite "
+                                  "(unstable state or unregularised mechanism)") from None
+    lu, dblock, perm = la.ldl(MVV, lower=True, hermitian=True, check_finite=False)
+    W = la.solve_triangular(lu[perm], MVB[perm], lower=True, unit_diagonal=True, check_finite=False)
+    ab = np.zeros((3, nv))
+    ab[0, 1:] = np.diag(dblock, 1)
+    ab[1] = np.diag(dblock)
+    ab[2, :-1] = np.diag(dblock, -1)
+    Z = la.solve_banded((1, 1), ab, W, check_finite=False)   # A = lu D lu^T, W = lu^{-1} M_VB
+    negatives = int(np.sum(_block_eigenvalues(dblock) < 0))
+    return MBB - W.T @ Z, negatives
+
+
+def _block_eigenvalues(dblock):
+    """Eigenvalues of the 1x1 / 2x2 block diagonal D of an LDL^T factorisation."""
+    n = len(dblock)
+    vals = []
+    k = 0
+    while k < n:
+        if k + 1 < n and dblock[k + 1, k] != 0.0:
+            vals.extend(np.linalg.eigvalsh(dblock[k:k + 2, k:k + 2]))
+            k += 2
+        else:
+            vals.append(dblock[k, k])
+            k += 1
+    return np.asarray(vals)
+
+
+def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_size=64):
+    """Eliminate every grain dof of the symmetric matrix A onto the root dofs.
+
+    Parameters
+    ----------
+    A : sparse matrix (n, n), symmetric
+    grain_dofs : ndarray of int (n_grains, p)
+        The dofs of each grain (every non-root dof appears exactly once).
+    root : ndarray of int
+        Dofs kept to the end (may be empty).
+    coords, widths : see :func:`dissection_tree`.
+    mode : {"cholesky", "inertia"}
+        "cholesky": A_ii must be positive definite (raises SolverError otherwise);
+        "inertia": indefinite fronts fall back to a Bunch-Kaufman LDL^T.
+
+    Returns
+    -------
+    S : ndarray (len(root), len(root))
+        A_rr - A_ri A_ii^{-1} A_ir.
+    negatives : int
+        Number of negative eigenvalues of A_ii (Sylvester's law of inertia).
+    """
+    A = sp.csr_matrix(A)
+    root = np.asarray(root, dtype=np.int64)
+    graph = grain_graph(A, grain_dofs)
+    tree = dissection_tree(coords, widths, graph, leaf_size)
+    order = list(_postorder(tree))
+    rank = np.empty(len(grain_dofs), dtype=np.int64)
+    last = {}
+    pos = 0
+    for node in order:
+        rank[node.grains] = np.arange(pos, pos + len(node.grains))
+        pos += len(node.grains)
+        last[id(node)] = pos - 1
+    boundary, update, negatives = {}, {}, 0
+    where = np.full(A.shape[0], -1, dtype=np.int64)
+    for node in order:
+        near = [graph[node.grains].indices] + [boundary.pop(id(c)) for c in node.children]
+        near = np.unique(np.concatenate(near))
+        bgrains = near[rank[near] > last[id(node)]]
+        vdofs = grain_dofs[node.grains].ravel()
+        fdofs = np.concatenate([vdofs, grain_dofs[bgrains].ravel(), root])
+        where[fdofs] = np.arange(len(fdofs))
+        M = np.zeros((len(fdofs), len(fdofs)))
+        rows = A[vdofs][:, fdofs].toarray()
+        M[:len(vdofs)] = rows
+        M[len(vdofs):, :len(vdofs)] = rows[:, len(vdofs):].T
+        for child in node.children:
+            cdofs, U = update.pop(id(child))
+            at = where[cdofs]
+            M[np.ix_(at, at)] += U
+        U, neg = _eliminate(M, len(vdofs), mode)
+        negatives += neg
+        where[fdofs] = -1
+        boundary[id(node)] = bgrains
+        update[id(node)] = (fdofs[len(vdofs):], U)
+    _, U = update.pop(id(tree))    # the root front's boundary is exactly the root dofs
+    return A[root][:, root].toarray() + U, negatives
