@@ -1,0 +1,125 @@
+"""``qsgran rigid FILE``: statically admissible forces of a rigid contact network.
+
+The contact network of the file (stored contacts, or the touching pairs) with
+rigid grains and Coulomb cones, under a macroscopic stress on the periodic cell.
+Exit status 3 when no admissible force set exists (the message describes the
+mechanism the load excites).
+"""
+import numpy as np
+
+from .. import io, rigid
+from ..errors import InputError
+from ..laws import from_dict, reduced_diameter
+from ..network import VOIGT
+
+NAME = "rigid"
+HELP = "rigid-limit (kappa -> infinity) contact forces under Coulomb cones, by conic programming"
+OBJECTIVES = ("feasibility", "min-norm", "energy", "range", "load-factor")
+
+
+def add_arguments(parser):
+    """Arguments: file, load, friction, objective."""
+    parser.add_argument("file", help="qsgran HDF5 file")
+    parser.add_argument("--stress", help="macroscopic stress on the cell, compression positive, Voigt order "
+                        "(2D: xx,yy,xy; 3D: xx,yy,zz,yz,xz,xy); default: the Love-Weber stress of the stored "
+                        "forces, or an isotropic pressure 1")
+    parser.add_argument("--mu", type=float, help="friction coefficient (default: the file's contact law)")
+    parser.add_argument("--objective", choices=OBJECTIVES, default="min-norm",
+                        help="what to compute (default min-norm); range: [min, max] of F_N of --contact; "
+                        "load-factor: max lambda for stress + lambda * --stress-increment")
+    parser.add_argument("--contact", type=int, default=0, help="contact index for --objective range")
+    parser.add_argument("--stress-increment", help="load-factor direction, a stress in Voigt order")
+    parser.add_argument("--method", choices=("direct", "cvxpy"), default="direct",
+                        help="Clarabel's own API (default) or the cvxpy formulation")
+
+
+def run(args):
+    """Build the admissible set and solve the requested objective."""
+    record = io.load(args.file)
+    p, c = record.packing, record.contacts
+    law = from_dict(record.attrs["law"]) if isinstance(record.attrs.get("law"), dict) else None
+    mu = args.mu if args.mu is not None else (law.mu if law is not None else None)
+    if mu is None:
+        raise InputError("--mu: the file has no contact law; pass the friction coefficient with --mu")
+    sigma = _stress(args.stress, p, c, record.forces, "--stress")
+    problem = rigid.admissible_set(p, c, mu, stress=sigma)
+    out = {"n_contacts": len(c)}
+    if args.objective == "range":
+        low, high = rigid.force_range(problem, rigid.normal_force_functional(problem, _contact(args, problem)),
+                                      method=args.method)
+        sol = high
+        out["fn_range"] = [low.objective, high.objective]
+        out["objective"] = high.objective - low.objective
+        residual = max(low.max_equilibrium_residual, high.max_equilibrium_residual)
+        cone = max(low.max_cone_violation, high.max_cone_violation)
+        solve_s = low.solve_s + high.solve_s
+    else:
+        sol = _solve(args, problem, p, c, law)
+        out["objective"] = sol.objective
+        residual, cone, solve_s = sol.max_equilibrium_residual, sol.max_cone_violation, sol.solve_s
+        if sol.load_factor is not None:
+            out["load_factor"] = sol.load_factor
+    return {"status": sol.status, **out, "max_equilibrium_residual": residual, "max_cone_violation": cone,
+            "solve_s": solve_s}
+
+
+def _solve(args, problem, p, c, law):
+    if args.objective == "load-factor":
+        if args.stress_increment is None:
+            raise InputError("--stress-increment: the load-factor objective needs a load direction")
+        direction = rigid.load_vector(problem.dofs, p, stress=_voigt(args.stress_increment, p.d, "--stress-increment"))
+        return rigid.load_factor(problem, direction, method=args.method)
+    if args.objective == "energy":
+        if law is None:
+            raise InputError("--objective energy: the file has no contact law to give the stiffnesses")
+        kn, kt = law.stiffnesses(np.maximum(c.overlap, 0.0), reduced_diameter(p.radii[c.ij[:, 0]],
+                                                                              p.radii[c.ij[:, 1]]))
+        if np.any(kn <= 0):
+            raise InputError("--objective energy: some contacts have zero stiffness (no overlap); use min-norm")
+        k = kn if problem.rows_per_contact == 1 else np.column_stack([kn] + [kt] * (problem.rows_per_contact - 1))
+        return rigid.solve(problem, "energy", method=args.method, stiffness=k[problem.dofs.contacts])
+    return rigid.solve(problem, args.objective, method=args.method)
+
+
+def _contact(args, problem):
+    """Index of --contact among the rows of G (contacts of removed rattlers have none)."""
+    where = np.flatnonzero(problem.dofs.contacts == args.contact)
+    if where.size == 0:
+        raise InputError(f"--contact: contact {args.contact} does not exist or touches a rattler "
+                         "(its force is 0); choose another index")
+    return int(where[0])
+
+
+def _voigt(text, d, name):
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"{name}: expected comma-separated numbers, got {text!r}") from None
+    if len(values) != d * (d + 1) // 2:
+        raise InputError(f"{name}: expected {d * (d + 1) // 2} Voigt components for d = {d}, got {len(values)}")
+    sigma = np.zeros((d, d))
+    for v, (a, b) in zip(values, VOIGT[d]):
+        sigma[a, b] = sigma[b, a] = v
+    return sigma
+
+
+def _stress(text, p, c, forces, name):
+    if text is not None:
+        return _voigt(text, p.d, name)
+    if forces is not None:
+        sigma = np.einsum("ca,cb->ab", forces.vectors(c), c.branch) / p.cell.volume
+        return 0.5 * (sigma + sigma.T)
+    return np.eye(p.d)
+
+
+def format_text(result):
+    """Human-readable summary."""
+    lines = [f"status {result['status']}, objective {result['objective']:.6g}, {result['n_contacts']} contacts",
+             f"  equilibrium residual {result['max_equilibrium_residual']:.2e}, cone violation "
+             f"{result['max_cone_violation']:.2e} (relative), solve {result['solve_s']:.3f} s"]
+    if "load_factor" in result:
+        lines.append(f"  load factor lambda* = {result['load_factor']:.6g} (associated flow: an upper bound "
+                     "for real friction)")
+    if "fn_range" in result:
+        lines.append(f"  F_N range [{result['fn_range'][0]:.6g}, {result['fn_range'][1]:.6g}]")
+    return "\n".join(lines)
