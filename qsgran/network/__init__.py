@@ -16,8 +16,13 @@ contact_forces(f, contacts, dofs) -> Forces, the inverse map.
 count(packing, contacts, forces=None, frictional=True, cell=True, remove_rattlers=True,
     tol=1e-8, method="auto", vectors=False) -> Counts (rank, h, k, trivial modes,
     gap, isostatic, self-stress states and mechanisms for small systems).
+stiffness_matrix(packing, contacts, law, forces=None, frictional=True, cell=True,
+    rattlers=None, geometric=True, sliding=None) -> (K, DofMap): K = G^T k G plus the
+    geometric terms, equal to the finite-difference Jacobian of the DEM's forces.
 """
 from .counts import Counts, count, find_rattlers
+from .stiffness import contact_stiffness, elastic_forces, stiffness_matrix
 from .rigidity import DofMap, VOIGT, contact_forces, force_vector, rigidity_matrix, tangent_frame
 
-__all__ = ["Counts", "count", "find_rattlers", "DofMap", "VOIGT", "contact_forces", "force_vector", "rigidity_matrix", "tangent_frame"]
+__all__ = ["Counts", "count", "find_rattlers", "contact_stiffness", "elastic_forces", "stiffness_matrix",
+           "DofMap", "VOIGT", "contact_forces", "force_vector", "rigidity_matrix", "tangent_frame"]

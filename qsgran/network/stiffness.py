@@ -1,0 +1,155 @@
+"""Stiffness matrix K = G^T k G + geometric (prestress) terms.
+
+The load L(q) = G(q)^T f(q) that balances the contact forces in the configuration
+reached by the increment q = (u, w, e) (positions (I - e) x + u, cell (I - e) H,
+rotations theta = w / R) is differentiated at q = 0, K = dL/dq, with the
+DEM's contact law and spring transport (qsgran.dem.kernels: F_N = F_N(h),
+the stored F_T projected on the new tangent plane, turned about n by the mean
+pivoting (theta_i + theta_j).n / 2, its norm kept, plus K_T du_T). Per contact,
+with Delta the approach of eq. (1), Delta_ue its translation and strain part,
+ell = |r| and Theta = (theta_i + theta_j).n / 2:
+
+    df = K_N (n.Delta) n + K_T P_n Delta                          [K^(1) = G^T k G]
+         - (F_N / ell) P_n Delta_ue                                 [eq. (3)]
+         + (F_T . Delta_ue / ell) n + Theta n x F_T                 [friction, a and b]
+
+mapped by G^T, and the torque rows get the lever-arm term
+-(P_n Delta_ue / ell) x F_T on both grains (c). The F_N part of the lever-arm
+change cancels the rotation entries of (3), so (3) has none (shared/methods.md
+section 2.2). With F_T != 0 the matrix is not symmetric (Kuhn & Chang, IJSS 43,
+6026, 2006). The rescale of F_T when K_T decreases is one-sided and left out.
+
+Sliding contacts (option): K_T (I - s s^T) in the tangent plane, s = F_T / |F_T|,
+i.e. no tangential stiffness along the sliding direction.
+"""
+import numpy as np
+import scipy.sparse as sp
+
+from ..contacts import Forces
+from ..errors import InputError
+from ..laws import reduced_diameter
+from .rigidity import rigidity_matrix, tangent_frame
+
+
+def elastic_forces(packing, contacts, law):
+    """Normal forces from the overlaps and the law, F_T = 0 (a state without history)."""
+    a_star = reduced_diameter(packing.radii[contacts.ij[:, 0]], packing.radii[contacts.ij[:, 1]])
+    fn = law.normal.force(contacts.overlap, a_star)
+    return Forces(fn, np.zeros((len(contacts), packing.d)))
+
+
+def contact_stiffness(packing, contacts, law):
+    """(K_N, K_T) per contact at its deflection (Hertz-Mindlin K_N(h), K_T(h), or linear)."""
+    a_star = reduced_diameter(packing.radii[contacts.ij[:, 0]], packing.radii[contacts.ij[:, 1]])
+    return law.stiffnesses(contacts.overlap, a_star)
+
+
+def stiffness_matrix(packing, contacts, law, forces=None, frictional=True, cell=True, rattlers=None,
+                     geometric=True, sliding=None):
+    """Sparse stiffness matrix K (N_f x N_f) and its DofMap.
+
+    Parameters
+    ----------
+    packing : Packing
+    contacts : Contacts
+    law : ContactLaw
+        Gives K_N(h) and K_T(h) at each contact's deflection.
+    forces : Forces, optional
+        Current contact forces (prestress); default: from the overlaps and the law,
+        without tangential forces.
+    frictional : bool
+        Tangential springs and rotations (else normal springs, translations only).
+    cell : bool
+        Include the cell strain dofs.
+    rattlers : array_like of bool, optional
+        Grains to remove (with their contacts).
+    geometric : bool
+        Add the geometric terms (eq. (3), and the friction terms if frictional).
+    sliding : array_like of bool (Nc,), optional
+        Contacts treated as sliding: no tangential stiffness along F_T.
+
+    Returns
+    -------
+    K : scipy.sparse.csr_matrix
+    dofs : DofMap
+    """
+    forces = elastic_forces(packing, contacts, law) if forces is None else forces
+    if len(forces) != len(contacts):
+        raise InputError(f"forces: {len(forces)} entries for {len(contacts)} contacts")
+    Gf, full = rigidity_matrix(packing, contacts, frictional=True, cell=cell, rattlers=rattlers)
+    d, k = packing.d, full.contacts
+    c = contacts.subset(k)
+    kn, kt = contact_stiffness(packing, c, law)
+    rows = [Gf[m::d] for m in range(d)]                   # rows[0]: normal, rows[1:]: tangential
+    ue = sp.diags(((np.arange(full.n_dof) < full.rotations.start)
+                   | (np.arange(full.n_dof) >= full.strain.start)).astype(float))
+    rows_ue = [r @ ue for r in rows]
+    frame = tangent_frame(c.normal)
+    fn, ft = forces.fn[k], forces.ft[k]
+    K = rows[0].T @ sp.diags(kn) @ rows[0]
+    if frictional:
+        K = K + _tangential_springs(rows[1:], frame, kt, ft, _mask(sliding, len(contacts))[k])
+    if geometric:
+        ell = np.linalg.norm(c.branch, axis=1)
+        for r in rows_ue[1:]:
+            K = K - r.T @ sp.diags(fn / ell) @ r
+        if frictional:
+            K = K + _friction_terms(rows, rows_ue, frame, c, ft, ell, packing.radii, full)
+    if not frictional:
+        keep = np.r_[np.arange(full.rotations.start), np.arange(full.strain.start, full.n_dof)]
+        K = K[keep][:, keep]
+        _, dofs = rigidity_matrix(packing, contacts, frictional=False, cell=cell, rattlers=rattlers)
+        return K.tocsr(), dofs
+    return K.tocsr(), full
+
+
+def _mask(sliding, n):
+    if sliding is None:
+        return np.zeros(n, dtype=bool)
+    sliding = np.asarray(sliding, dtype=bool)
+    if sliding.shape != (n,):
+        raise InputError(f"sliding: expected a boolean mask of shape ({n},), got {sliding.shape}")
+    return sliding
+
+
+def _tangential_springs(trows, frame, kt, ft, sliding):
+    """sum_{t,t'} R_t^T diag(K_T (delta_tt' - s_t s_t')) R_t' (s = 0 off the sliding contacts)."""
+    norm = np.linalg.norm(ft, axis=1)
+    s = np.where((sliding & (norm > 0))[:, None], ft / np.where(norm > 0, norm, 1.0)[:, None], 0.0)
+    s_t = np.einsum("cta,ca->ct", frame, s)
+    K = 0
+    for a, ra in enumerate(trows):
+        for b, rb in enumerate(trows):
+            K = K + ra.T @ sp.diags(kt * ((a == b) - s_t[:, a] * s_t[:, b])) @ rb
+    return K
+
+
+def _friction_terms(rows, rows_ue, frame, c, ft, ell, radii, dofs):
+    """Terms (a), (b), (c) of the module docstring, from the tangential forces F_T."""
+    d, nc = c.d, len(c)
+    ft_t = np.einsum("cta,ca->ct", frame, ft)
+    dot_ue = sum(sp.diags(ft_t[:, m]) @ rows_ue[1 + m] for m in range(d - 1))   # row: F_T . Delta_ue
+    K = rows[0].T @ sp.diags(1.0 / ell) @ dot_ue                                     # (a)
+    local = dofs.local_index()
+    i, j = local[c.ij[:, 0]], local[c.ij[:, 1]]
+    nrot, start = dofs.n_rot, dofs.rotations.start
+    cols = lambda g: start + g[:, None] * nrot + np.arange(nrot)[None, :]          # noqa: E731
+    if d == 3:
+        n = c.normal
+        pivot = sp.csr_matrix((np.concatenate([(n / (2 * radii[c.ij[:, 0], None])).ravel(),
+                                               (n / (2 * radii[c.ij[:, 1], None])).ravel()]),
+                               (np.repeat(np.arange(nc), 3).tolist() * 2, np.concatenate([cols(i).ravel(),
+                                                                                       cols(j).ravel()]))),
+                              shape=(nc, dofs.n_dof))
+        n_x_ft = np.cross(n, ft)
+        for m in range(2):
+            K = K + rows[1 + m].T @ sp.diags(np.einsum("ca,ca->c", n_x_ft, frame[:, m])) @ pivot   # (b)
+        lever = np.cross(frame, ft[:, None, :])                                      # (Nc, 2, 3): t x F_T
+    else:
+        lever = (frame[:, :, 0] * ft[:, None, 1] - frame[:, :, 1] * ft[:, None, 0])[:, :, None]
+    for b in range(nrot):
+        Q = sp.csr_matrix((np.ones(2 * nc), (np.concatenate([cols(i)[:, b], cols(j)[:, b]]),
+                                              np.tile(np.arange(nc), 2))), shape=(dofs.n_dof, nc))
+        for m in range(d - 1):
+            K = K - Q @ sp.diags(lever[:, m, b] / ell) @ rows_ue[1 + m]               # (c)
+    return K
