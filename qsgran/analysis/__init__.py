@@ -7,10 +7,12 @@ from .connectivity import Connectivity, connectivity, coordination_bounds
 from .fabric import Fabric, fabric, orientation_histogram, unit_axis
 from .geometry import GapCoordination, gap_coordination, radial_distribution, stick_rattlers
 from .hertz import HertzEstimates, hertz_estimates, shear_ratio
+from .summary import summarize
 from .forces import ForceStats, force_distribution, force_statistics, mobilisation, reduced_moment
 from .stress import Stress, grain_residuals, stress, stress_relations
 
 __all__ = ["Connectivity", "connectivity", "coordination_bounds", "Fabric", "fabric", "orientation_histogram",
            "unit_axis", "ForceStats", "force_distribution", "force_statistics", "mobilisation", "reduced_moment",
            "Stress", "grain_residuals", "stress", "stress_relations", "GapCoordination", "gap_coordination",
-           "radial_distribution", "stick_rattlers", "HertzEstimates", "hertz_estimates", "shear_ratio"]
+           "radial_distribution", "stick_rattlers", "HertzEstimates", "hertz_estimates", "shear_ratio",
+           "summarize"]

@@ -15,7 +15,6 @@ c(nu) p_max, c(0.3) ~ 0.31, computed here from Hertz's stresses on the axis
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from ..checks import positive
 from ..errors import InputError
@@ -39,12 +38,11 @@ def shear_ratio(nu):
     if not (-1.0 < float(nu) < 0.5):
         raise InputError(f"nu: Poisson's ratio must lie in (-1, 0.5), got {nu}")
 
-    def minus_tau(s):
-        sigma_r = -(1.0 + nu) * (1.0 - s * np.arctan(1.0 / s)) + 0.5 / (1.0 + s * s)
-        return -0.5 * abs(-1.0 / (1.0 + s * s) - sigma_r)
-
-    return float(-minimize_scalar(minus_tau, bounds=(1e-6, 5.0), method="bounded",
-                                  options={"xatol": 1e-10}).fun)
+    # dense grid: tau is smooth with one maximum at s ~ 0.5, so the grid error is
+    # O(ds^2) ~ 1e-11 with ds = 1e-5
+    s = np.linspace(1e-6, 3.0, 300_001)
+    sigma_r = -(1.0 + nu) * (1.0 - s * np.arctan(1.0 / s)) + 0.5 / (1.0 + s * s)
+    return float(np.max(0.5 * np.abs(-1.0 / (1.0 + s * s) - sigma_r)))
 
 
 @dataclass(frozen=True)
@@ -54,7 +52,8 @@ class HertzEstimates:
     Attributes
     ----------
     deflection, stiffness : dict
-        ``value``, ``estimate`` and ``relative_error`` (estimate - value)/value;
+        ``value``, ``estimate`` and ``relative_error`` (estimate - value)/value
+        (nan when the value is 0, e.g. undeformed contacts);
         ``stiffness`` also has ``estimate_pressure`` (the form with P, z, Phi).
     p_max : ndarray
         p_max / E~ per force-carrying contact, from its F_N through Hertz's law.
@@ -75,7 +74,8 @@ class HertzEstimates:
 
 
 def _compare(value, estimate):
-    return {"value": float(value), "estimate": float(estimate), "relative_error": float((estimate - value) / value)}
+    error = float((estimate - value) / value) if value != 0 else float("nan")
+    return {"value": float(value), "estimate": float(estimate), "relative_error": error}
 
 
 def hertz_estimates(packing, contacts, forces, conn, e_tilde, nu=0.3, pressure=None):
