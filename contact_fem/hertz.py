@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from qsgran.checks import positive
-from qsgran.errors import ConvergenceError
+from qsgran.errors import ConvergenceError, SolverError
 
 from .forms import mode0_stress
 from .model import body_model, check_nu
@@ -46,6 +46,9 @@ def solve_normal(model, depth, max_iter=60):
         nodal = cond.reactions(u, force)
         nodal[~active] = 0.0
         new = nodal + weight * (target - u) > 0
+        if new[-1]:
+            raise SolverError(f"depth: contact radius reaches the condensed surface (r = {r[-1]:.3g}); "
+                              "use a smaller depth or a model with a larger surface extent")
         if np.array_equal(new, active):
             return NormalState(float(depth), u, nodal, float(force), active)
         active = new

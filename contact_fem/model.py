@@ -11,7 +11,7 @@ from functools import cached_property, lru_cache
 import numpy as np
 from skfem import Basis, ElementTriP2, ElementVector
 
-from qsgran.errors import InputError
+from qsgran.errors import InputError, SolverError
 
 from .analytic import boussinesq, cerruti_mode1
 from .forms import mode0_form, mode1_form
@@ -46,12 +46,16 @@ class BodyModel:
         Quadratic elements across the reference contact radius.
     fine, length : float
         Uniform region and domain size, in units of b (see :func:`.mesh.contact_mesh`).
+    surface : float
+        Surface nodes with r <= surface (in units of b) are the condensed contact
+        candidates; contact radii up to about 1.2 b can be solved.
     """
 
     nu: float
     n_b: int = 10
     fine: float = 1.5
     length: float = 40.0
+    surface: float = 1.25
 
     def __post_init__(self):
         self.nu = check_nu(self.nu)
@@ -69,9 +73,9 @@ class BodyModel:
 
     @cached_property
     def normal(self):
-        """Condensation of mode 0 onto the surface U_z dofs with r <= fine; far field = Boussinesq per unit force."""
+        """Condensation of mode 0 onto the surface U_z dofs with r <= surface; far field = Boussinesq per unit force."""
         basis = self.basis0
-        surface, self.r_surface = _sorted_top(basis, "u^2", self.fine)
+        surface, self.r_surface = _sorted_top(basis, "u^2", self.surface)
         zero = basis.get_dofs("axis").all("u^1")
         far_r = np.setdiff1d(basis.get_dofs("far").all("u^1"), zero)
         far_z = basis.get_dofs("far").all("u^2")
@@ -82,16 +86,18 @@ class BodyModel:
 
     @cached_property
     def tangential(self):
-        """Condensation of mode 1 onto the surface (S, D) dofs with r <= fine; far field = Cerruti per unit force.
+        """Condensation of mode 1 onto the surface (S, D) dofs with r <= surface; far field = Cerruti per unit force.
 
         The surface U_z is free (sigma_zz' = 0: the mirror body of an identical
         pair has the same normal displacement, Goodman's uncoupling).
         """
         basis = self.basis1
-        s_dofs, r = _sorted_top(basis, "u^1", self.fine)
-        d_dofs, _ = _sorted_top(basis, "u^2", self.fine)
+        s_dofs, r = _sorted_top(basis, "u^1", self.surface)
+        d_dofs, _ = _sorted_top(basis, "u^2", self.surface)
         zero = np.concatenate([basis.get_dofs("axis").all("u^2"), basis.get_dofs("axis").all("u^3")])
         surface = np.concatenate([s_dofs, d_dofs[r > 0]])
+        if not np.allclose(r, self.r_nodes):
+            raise SolverError("mesh: mode-0 and mode-1 surface nodes differ")
         self.d_nodes = np.flatnonzero(r > 0)
         far = [np.setdiff1d(basis.get_dofs("far").all(c), zero) for c in ("u^1", "u^2", "u^3")]
         values = []
@@ -109,6 +115,6 @@ class BodyModel:
 
 
 @lru_cache(maxsize=8)
-def body_model(nu, n_b=10, fine=1.5, length=40.0):
+def body_model(nu, n_b=10, fine=1.5, length=40.0, surface=1.25):
     """Cached :class:`BodyModel` (assembly and factorisation are the expensive part)."""
-    return BodyModel(nu, n_b, fine, length)
+    return BodyModel(nu, n_b, fine, length, surface)
