@@ -8,6 +8,8 @@ from .fabric import Fabric, fabric, orientation_histogram, unit_axis
 from .geometry import GapCoordination, gap_coordination, radial_distribution, stick_rattlers
 from .hertz import HertzEstimates, hertz_estimates, shear_ratio
 from .summary import summarize
+from .correlations import Correlation, correlation_length, force_correlation, spatial_correlation
+from .displacements import DisplacementFluctuations, displacement_correlation, displacement_fluctuations
 from .forces import ForceStats, force_distribution, force_statistics, mobilisation, reduced_moment
 from .stress import Stress, grain_residuals, stress, stress_relations
 
@@ -15,4 +17,5 @@ __all__ = ["Connectivity", "connectivity", "coordination_bounds", "Fabric", "fab
            "unit_axis", "ForceStats", "force_distribution", "force_statistics", "mobilisation", "reduced_moment",
            "Stress", "grain_residuals", "stress", "stress_relations", "GapCoordination", "gap_coordination",
            "radial_distribution", "stick_rattlers", "HertzEstimates", "hertz_estimates", "shear_ratio",
-           "summarize"]
+           "summarize", "Correlation", "correlation_length", "force_correlation", "spatial_correlation",
+           "DisplacementFluctuations", "displacement_correlation", "displacement_fluctuations"]
