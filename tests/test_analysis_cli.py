@@ -4,7 +4,7 @@ import json
 import numpy as np
 import pytest
 
-from qsgran import Cell, Contacts, Forces, Packing, io
+from qsgran import Cell, Contacts, Forces, Packing, granular_gas, io
 from qsgran.analysis import summarize
 from qsgran.cli import main
 
@@ -65,6 +65,18 @@ def test_file_without_forces_reports_geometry_and_says_why(capsys, tmp_path):
     assert "qsgran prepare" in r["warning"] and {"b2", "b4"} <= set(r["fabric"])
     status, out, _ = _run(capsys, "analyze", str(path))
     assert "warning: the file has no contact forces" in out
+
+
+def test_gas_without_contacts(capsys, tmp_path):
+    # no contact at all: z = 0, every grain a rattler, z* and the force statistics undefined
+    p = granular_gas(30, 3, phi=0.3, seed=0)
+    path = tmp_path / "gas.h5"
+    io.save(path, p)
+    status, out, _ = _run(capsys, "analyze", str(path))
+    assert status == 0 and "n/a" in out and "warning" in out
+    status, out, _ = _run(capsys, "analyze", str(path), "--json")
+    r = json.loads(out)
+    assert r["z"] == 0.0 and r["x0"] == 1.0 and r["z_star"] is None and r["fabric"] is None
 
 
 def test_bad_files_and_options_exit_with_status_2(capsys, tmp_path, triangular_file):

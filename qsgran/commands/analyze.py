@@ -77,7 +77,11 @@ def run(args):
 
 
 def _fmt(value, spec):
-    return "n/a" if value is None else format(value, spec)
+    """Format a number, or 'n/a' (same width) for an undefined value."""
+    if value is None:
+        width = "".join(ch for ch in spec.split(".")[0] if ch.isdigit())
+        return "n/a".rjust(int(width) if width else 0)
+    return format(value, spec)
 
 
 def format_text(r):
@@ -86,7 +90,7 @@ def format_text(r):
     lines = [f"{r['file']}: d = {r['d']}, N = {r['n_grains']}, contacts = {r['n_contacts']} "
              f"({r['n_carrying']} carrying), {'frictional' if r['frictional'] else 'frictionless'} rattler rule",
              f"{'Phi':>7} {'z*':>7} {'x0 (%)':>7} {'x2 (%)':>7} {'Z(2)':>7} {'M1':>7} {'M2':>7}",
-             f"{r['phi']:7.4f} {r['z_star']:7.3f} {100 * r['x0']:7.2f} {100 * r['x2']:7.2f} {_fmt(z2, '7.3f')} "
+             f"{r['phi']:7.4f} {_fmt(r['z_star'], '7.3f')} {100 * r['x0']:7.2f} {100 * r['x2']:7.2f} {_fmt(z2, '7.3f')} "
              f"{_fmt(r['M1'], '7.3f')} {_fmt(r['M2'], '7.3f')}",
              f"z = {r['z']:.4f}"]
     if r.get("sliding_fraction") is not None:
