@@ -6,7 +6,7 @@ Because touching grains have overlap 0 up to rounding, list their contacts with
 :func:`touching_contacts` (a tiny positive gap), not ``find_contacts(p)``.
 
 Minimum sizes (find_contacts needs every cell width > 2): fcc n >= 2,
-hcp nx >= 3, ny >= 1, nz >= 2, simple_cubic n >= 3, triangular nx >= 3, ny >= 1,
+hcp nx >= 3, ny >= 2, nz >= 2, simple_cubic n >= 3, triangular nx >= 3, ny >= 2,
 square n >= 3.
 
 | lattice      | z  | solid fraction        |
