@@ -126,3 +126,13 @@ def mindlin_dissipation(amplitude):
     """
     x = np.asarray(amplitude, dtype=np.float64)
     return 1.5 * (4.8 * (1.0 - (1.0 - x) ** (5.0 / 3.0)) - 4.0 * x * (1.0 + (1.0 - x) ** (2.0 / 3.0)))
+
+
+def mindlin_traction(r, b, c, p0, mu):
+    """Cattaneo-Mindlin tangential traction q(r) = mu p0 [sqrt(1 - r^2/b^2) - (c/b) sqrt(1 - r^2/c^2)] (Johnson eq. 7.35).
+
+    The second term is present for r < c only; for c < r < b, q = mu p(r).
+    """
+    r = np.asarray(r, dtype=np.float64)
+    inner = (c / b) * np.sqrt(np.clip(1.0 - (r / c) ** 2, 0.0, None)) if c > 0 else 0.0
+    return mu * p0 * (np.sqrt(np.clip(1.0 - (r / b) ** 2, 0.0, None)) - inner)

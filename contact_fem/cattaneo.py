@@ -42,7 +42,10 @@ class MindlinResult:
     (mu F_N)^2/K_T0, K_T0 = 2(1 - nu)/(2 - nu) K_N the closed-form no-slip stiffness
     (Mindlin-Deresiewicz: 1.5 [4.8 (1 - (1-x)^(5/3)) - 4 x (1 + (1-x)^(2/3))]).
     ``tangential_stiffness_over_kt0`` is the secant slope of the FE loading curve over
-    ratio +- 0.05 (narrower near 0 and 1) divided by the FE K_T0.
+    ratio +- 0.05 (narrower near 0 and 1) divided by the FE K_T0. The loop is
+    ``loop_force`` = F_T/(mu F_N) against ``loop_delta`` = delta K_T0/(mu F_N); ``r``,
+    ``traction`` and ``pressure`` are the surface profiles q(r)/(mu p0) and p(r)/p0 at
+    the load ratio, r in units of b.
     """
 
     nu: float
@@ -54,6 +57,9 @@ class MindlinResult:
     dissipation: float
     loop_force: np.ndarray
     loop_delta: np.ndarray
+    r: np.ndarray
+    traction: np.ndarray
+    pressure: np.ndarray
 
     def to_dict(self):
         """The JSON keys of ``contact-fem mindlin``."""
@@ -102,5 +108,16 @@ def mindlin_contact(nu, mu, ratio, n_b=10, steps=40):
     c, _ = stick_radius_estimate(model, states[1], load, mu, b)
     force, loop_delta, work = hysteresis_loop(model, load, mu, ratio, steps)
     kt0_closed = mindlin_stiffness_ratio(nu) * kn
+    _, q = surface_pressure(model.r_nodes, surface_traction(model, states[1], load, mu))
+    p0 = p[0]
     return MindlinResult(nu, mu, ratio, kt0 / kn, c / b, (hi - lo) * limit / (delta[2] - delta[0]) / kt0,
-                         work * kt0_closed / limit ** 2, force / limit, loop_delta * kt0_closed / limit)
+                         work * kt0_closed / limit ** 2, force / limit, loop_delta * kt0_closed / limit,
+                         r / b, q / (mu * p0), p / p0)
+
+
+def surface_traction(model, state, normal_force, mu):
+    """Tangential nodal x-forces: the reactions of stuck nodes, +-mu N_i on slipping ones."""
+    n = len(model.r_nodes)
+    reaction = model.tangential.reactions(state.u, state.force)[:n]
+    slipping = state.contact & ~state.stick
+    return np.where(slipping, state.sign * mu * np.where(slipping, normal_force, 0.0), reaction)
