@@ -101,6 +101,9 @@ def _eliminate(M, nv, mode):
     MVV, MVB, MBB = M[:nv, :nv], M[:nv, nv:], M[nv:, nv:]
     if nv == 0:
         return MBB, 0
+    if mode == "lu":
+        lu_piv = la.lu_factor(MVV, check_finite=False)
+        return MBB - M[nv:, :nv] @ la.lu_solve(lu_piv, MVB, check_finite=False), 0
     if mode == "cholesky" or mode == "inertia":
         try:
             L = la.cholesky(MVV, lower=True, check_finite=False)
@@ -147,9 +150,11 @@ def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_
     root : ndarray of int
         Dofs kept to the end (may be empty).
     coords, widths : see :func:`dissection_tree`.
-    mode : {"cholesky", "inertia"}
+    mode : {"cholesky", "inertia", "lu"}
         "cholesky": A_ii must be positive definite (raises SolverError otherwise);
-        "inertia": indefinite fronts fall back to a Bunch-Kaufman LDL^T.
+        "inertia": indefinite fronts fall back to a Bunch-Kaufman LDL^T;
+        "lu": A need not be symmetric (dense LU with partial pivoting on the
+        fronts; the structure is still symmetric); no inertia (0 returned).
 
     Returns
     -------
@@ -159,6 +164,7 @@ def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_
         Number of negative eigenvalues of A_ii (Sylvester's law of inertia).
     """
     A = sp.csr_matrix(A)
+    AT = A.T.tocsr() if mode == "lu" else A
     root = np.asarray(root, dtype=np.int64)
     graph = grain_graph(A, grain_dofs)
     tree = dissection_tree(coords, widths, graph, leaf_size)
@@ -182,7 +188,8 @@ def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_
         M = np.zeros((len(fdofs), len(fdofs)))
         rows = A[vdofs][:, fdofs].toarray()
         M[:len(vdofs)] = rows
-        M[len(vdofs):, :len(vdofs)] = rows[:, len(vdofs):].T
+        M[len(vdofs):, :len(vdofs)] = (AT[vdofs][:, fdofs[len(vdofs):]].toarray().T if mode == "lu"
+                                       else rows[:, len(vdofs):].T)
         for child in node.children:
             cdofs, U = update.pop(id(child))
             at = where[cdofs]

@@ -1,0 +1,309 @@
+"""Elastic moduli of a contact network by static condensation, and load increments.
+
+Elastic tensor (shared/methods.md eq. (4); Maloney & Lemaitre, PRE 74, 016118,
+2006): with K the stiffness matrix of :mod:`qsgran.network.stiffness`, q_u the
+grain dofs and e the cell strain (Voigt, engineering shears, compression
+positive),
+
+    V C = K_ee - K_eu K_uu^{-1} K_ue,
+
+the stiffness left after the grains relax (non-affine). K_ee / V alone is the
+affine estimate. The grain block carries the global translations (and possibly
+floppy modes): it is regularised by eps I with eps = 1e-10 max diag K_uu, exact in
+the limit because K_ue is orthogonal to the null vectors of K_uu whenever K is
+positive semi-definite; the strain directions along which C vanishes (macroscopic
+mechanisms) are reported, and C is exactly zero along them.
+
+Isotropic projections (Voigt averages): 3D B = sum_{a,b<=3} C_ab / 9,
+G = [(C11+C22+C33) - (C12+C13+C23) + 3(C44+C55+C66)] / 15; 2D B = (C11+C22+2C12)/4,
+G = [(C11+C22-2C12)/4 + C33] / 2.
+
+Effective-medium (Voigt) estimates, eq. (5), written as contact sums (isotropic
+contact orientations): B_V = sum_c K_N l^2 / (d^2 V);
+G_V = sum_c l^2 (2 K_N + 3 K_T) / (30 V) (3D), sum_c l^2 (K_N + K_T) / (8 V) (2D).
+For Hertz contacts in 3D the closed form in the pressure is also given:
+B_V = (1/6) [3 z^2 Phi^2 E~^2 P / pi^2]^(1/3), G_V = B_V (3/5)(1 + 3 alpha / 2)
+(Walton, JMPS 35, 213, 1987; Agnolin & Roux, PRE 76, 061304, 2007).
+"""
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .contacts import Forces
+from .errors import InputError, SolverError
+from .network.counts import find_rattlers, grain_dof_table
+from .network.elimination import schur_complement
+from .network.rigidity import VOIGT, contact_forces
+from .network.stiffness import contact_stiffness, elastic_forces, stiffness_matrix
+
+REGULARISATION = 1e-10
+
+
+@dataclass(frozen=True)
+class Moduli:
+    """Result of :func:`elastic_tensor` (stresses in the units of F / L^(d-1)).
+
+    Attributes
+    ----------
+    C : ndarray (3, 3) in 2D, (6, 6) in 3D
+        Voigt matrix, engineering shears, compression positive.
+    bulk, shear : float
+        Isotropic projections of C.
+    C_affine : ndarray
+        K_ee / V (no relaxation).
+    bulk_affine, shear_affine : float
+    bulk_voigt, shear_voigt : float
+        Effective-medium estimates eq. (5) from the contact sums.
+    bulk_voigt_hertz, shear_voigt_hertz : float or None
+        Hertz closed form in P, z, Phi (3D Hertz law only).
+    mechanisms : ndarray (nv, m)
+        Orthonormal strain directions along which C is zero.
+    stable : bool
+        C (symmetric part) has no negative eigenvalue beyond tol: with the
+        geometric term a prestressed packing relaxed in a fixed cell may be
+        unstable to some cell deformations (small N; Dagois-Bohy et al., PRL 109,
+        095703, 2012), and then C has a negative eigenvalue.
+    pressure : float
+        P = tr(sigma) / d from the contact forces.
+    n_rattlers, n_contacts : int
+    geometric, frictional : bool
+    """
+
+    C: np.ndarray
+    bulk: float
+    shear: float
+    C_affine: np.ndarray
+    bulk_affine: float
+    shear_affine: float
+    bulk_voigt: float
+    shear_voigt: float
+    bulk_voigt_hertz: float | None
+    shear_voigt_hertz: float | None
+    mechanisms: np.ndarray
+    stable: bool
+    pressure: float
+    n_rattlers: int
+    n_contacts: int
+    geometric: bool
+    frictional: bool
+    rattlers: np.ndarray = field(repr=False)
+
+
+def isotropic(C):
+    """(B, G) Voigt averages of a Voigt matrix (see the module docstring)."""
+    C = np.asarray(C, dtype=np.float64)
+    if C.shape == (6, 6):
+        bulk = C[:3, :3].sum() / 9.0
+        shear = (np.trace(C[:3, :3]) - (C[0, 1] + C[0, 2] + C[1, 2]) + 3.0 * np.trace(C[3:, 3:])) / 15.0
+        return float(bulk), float(shear)
+    if C.shape == (3, 3):
+        bulk = (C[0, 0] + C[1, 1] + 2.0 * C[0, 1]) / 4.0
+        shear = ((C[0, 0] + C[1, 1] - 2.0 * C[0, 1]) / 4.0 + C[2, 2]) / 2.0
+        return float(bulk), float(shear)
+    raise InputError(f"C: expected a (3, 3) or (6, 6) Voigt matrix, got shape {C.shape}")
+
+
+def backbone(packing, contacts, forces, law, frictional, remove_rattlers, force_tol):
+    """Contacts, forces and rattler mask used for the moduli.
+
+    Rattlers are found from the given forces (F_N > force_tol <F_N>), or, when the
+    forces are recomputed from the geometry, from the listed contacts alone.
+    """
+    given = forces
+    forces = elastic_forces(packing, contacts, law) if forces is None else forces
+    if len(forces) != len(contacts):
+        raise InputError(f"forces: {len(forces)} entries for {len(contacts)} contacts")
+    rattlers = np.zeros(packing.n, dtype=bool)
+    keep = np.ones(len(contacts), dtype=bool)
+    if remove_rattlers and len(contacts):   # forces recomputed from the geometry: topological rule
+        rattlers, keep = find_rattlers(packing, contacts, given, frictional, force_tol)
+    return contacts.subset(keep), forces.subset(keep), rattlers, keep
+
+
+def elastic_tensor(packing, contacts, law, forces=None, frictional=True, remove_rattlers=True, geometric=True,
+                   sliding=None, tol=1e-9, force_tol=1e-6):
+    """Elastic tensor C by static condensation, with its isotropic and affine estimates.
+
+    Parameters
+    ----------
+    packing, contacts : Packing, Contacts
+    law : ContactLaw
+    forces : Forces, optional
+        Contact forces (default: from the overlaps and the law, F_T = 0).
+    frictional : bool
+        Tangential springs and rotations.
+    remove_rattlers : bool
+        Remove rattlers and contacts carrying no force (F_N <= force_tol <F_N>) first.
+    geometric : bool
+        Include the geometric (prestress) terms of K.
+    sliding : array_like of bool (Nc,), optional
+        Contacts without tangential stiffness along F_T.
+    tol : float
+        Eigenvalues of C below tol max|eig| are macroscopic mechanisms (set to 0).
+
+    Returns
+    -------
+    Moduli
+    """
+    tol = float(tol)
+    if not (0.0 < tol < 1.0):
+        raise InputError(f"tol: the relative mechanism tolerance must lie in (0, 1), got {tol}")
+    c, f, rattlers, keep = backbone(packing, contacts, forces, law, frictional, remove_rattlers, force_tol)
+    sliding_kept = None if sliding is None else np.asarray(sliding, dtype=bool)[keep]
+    K, dofs = stiffness_matrix(packing, c, law, f, frictional=frictional, cell=True, rattlers=rattlers,
+                               geometric=geometric, sliding=sliding_kept)
+    V = packing.cell.volume
+    S = condense(K, dofs, packing)
+    C, mechanisms = _clean(S / V, tol)
+    C_aff = K[dofs.strain][:, dofs.strain].toarray() / V
+    bv, gv = effective_medium(packing, c, law, frictional)
+    sigma = np.einsum("ca,cb->ab", f.vectors(c), c.branch) / V
+    pressure = float(np.trace(sigma) / packing.d)
+    bh, gh = hertz_voigt(packing, c, law, pressure, frictional)
+    vals = np.linalg.eigvalsh(0.5 * (C + C.T))
+    stable = bool(vals.min() >= -tol * max(np.abs(vals).max(), 1e-300))
+    return Moduli(C, *isotropic(C), C_aff, *isotropic(C_aff), bv, gv, bh, gh, mechanisms, stable, pressure,
+                  int(rattlers.sum()), len(c), bool(geometric), bool(frictional), rattlers)
+
+
+def condense(K, dofs, packing):
+    """Schur complement K_ee - K_eu (K_uu + eps I)^{-1} K_ue by nested-dissection elimination."""
+    n_in = dofs.strain.start
+    diag = K.diagonal()[:n_in]
+    eps = REGULARISATION * (diag.max() if n_in and diag.max() > 0 else 1.0)
+    reg = sp.diags(np.r_[np.full(n_in, eps), np.zeros(dofs.n_strain)])
+    A = (K + reg).tocsr()
+    asym = abs(A - A.T).max() if A.nnz else 0.0
+    mode = "cholesky" if asym <= 1e-12 * abs(A).max() else "lu"
+    if mode == "cholesky":
+        A = 0.5 * (A + A.T)
+    s = packing.cell.fractional(packing.x[dofs.grains])
+    s -= np.floor(s)
+    root = np.arange(dofs.strain.start, dofs.n_dof)
+    if n_in == 0:
+        return A.toarray()
+    S, _ = schur_complement(A, grain_dof_table(dofs), root, s, packing.cell.widths(), mode=mode)
+    return S
+
+
+def _clean(C, tol):
+    """Zero C along the near-null strain directions of its symmetric part."""
+    sym = 0.5 * (C + C.T)
+    vals, vecs = np.linalg.eigh(sym)
+    scale = np.abs(vals).max() if len(vals) and np.abs(vals).max() > 0 else 1.0
+    null = np.abs(vals) <= tol * scale
+    if np.all(null):
+        return np.zeros_like(C), vecs
+    P = vecs[:, null]
+    projector = np.eye(len(C)) - P @ P.T
+    return projector @ C @ projector, P
+
+
+def effective_medium(packing, contacts, law, frictional=True):
+    """Voigt estimates (B_V, G_V) of eq. (5) as contact sums (K_T = 0 if frictionless)."""
+    if len(contacts) == 0:
+        return 0.0, 0.0
+    kn, kt = contact_stiffness(packing, contacts, law)
+    kt = kt if frictional else 0.0 * kt
+    l2 = np.einsum("ca,ca->c", contacts.branch, contacts.branch)
+    V, d = packing.cell.volume, packing.d
+    bulk = float(np.sum(kn * l2) / (d * d * V))
+    shear = float(np.sum(l2 * (2 * kn + 3 * kt)) / (30 * V)) if d == 3 else float(np.sum(l2 * (kn + kt)) / (8 * V))
+    return bulk, shear
+
+
+def hertz_voigt(packing, contacts, law, pressure, frictional=True):
+    """Hertz closed form of eq. (5) in P, z = 2 N_c / N, Phi (3D Hertz only; else (None, None))."""
+    if law.normal.name != "hertz" or packing.d != 3 or pressure <= 0:
+        return None, None
+    z = 2.0 * len(contacts) / packing.n
+    phi = packing.solid_fraction
+    e = law.normal.e_tilde
+    bulk = (3.0 * z ** 2 * phi ** 2 * e ** 2 * pressure / np.pi ** 2) ** (1.0 / 3.0) / 6.0
+    alpha = law.tangential.ratio if (frictional and law.tangential.name == "mindlin") else 0.0
+    return float(bulk), float(bulk * 0.6 * (1.0 + 1.5 * alpha))
+
+
+@dataclass(frozen=True)
+class Response:
+    """Quasistatic response to a small load increment (:func:`response`).
+
+    Attributes
+    ----------
+    u : ndarray (N, d)
+        Grain displacement fluctuations (zeros on removed rattlers).
+    w : ndarray (N, d(d-1)/2)
+        Scaled rotations R theta.
+    strain : ndarray (nv,)
+        Macroscopic strain increment (Voigt, engineering shears, compression positive).
+    stress : ndarray (nv,)
+        Macroscopic stress increment, (cell rows of K q) / V.
+    forces : Forces
+        Contact force increments on the full contact list: dF_N = K_N (G q)_n and
+        dF_T from the tangential springs (the elastic part k G q).
+    """
+
+    u: np.ndarray
+    w: np.ndarray
+    strain: np.ndarray
+    stress: np.ndarray
+    forces: Forces
+
+
+def response(packing, contacts, law, forces=None, strain=None, stress=None, frictional=True, remove_rattlers=True,
+             geometric=True, sliding=None, force_tol=1e-6):
+    """Displacements, rotations and contact force increments for a strain or stress increment.
+
+    Exactly one of ``strain`` or ``stress`` (Voigt vectors, engineering shears,
+    compression positive) is imposed; the grains relax to equilibrium,
+    K q = (0, V d sigma) (stress) or K_uu q_u = -K_ue d e (strain). The grain block
+    is regularised as in :func:`elastic_tensor`; the solve is a sparse LU.
+    """
+    if (strain is None) == (stress is None):
+        raise InputError("strain, stress: give exactly one of the two increments")
+    c, f, rattlers, keep = backbone(packing, contacts, forces, law, frictional, remove_rattlers, force_tol)
+    sliding_kept = None if sliding is None else np.asarray(sliding, dtype=bool)[keep]
+    K, dofs = stiffness_matrix(packing, c, law, f, frictional=frictional, cell=True, rattlers=rattlers,
+                               geometric=geometric, sliding=sliding_kept)
+    nv, n_in, V = dofs.n_strain, dofs.strain.start, packing.cell.volume
+    given = np.asarray(strain if stress is None else stress, dtype=np.float64)
+    if given.shape != (nv,):
+        raise InputError(f"{'strain' if stress is None else 'stress'}: expected a Voigt vector of length {nv}")
+    diag = K.diagonal()[:n_in]
+    eps = REGULARISATION * (diag.max() if n_in and diag.max() > 0 else 1.0)
+    q = np.zeros(dofs.n_dof)
+    if stress is None:
+        q[dofs.strain] = given
+        Kuu = (K[:n_in][:, :n_in] + eps * sp.eye(n_in)).tocsc()
+        q[:n_in] = spla.splu(Kuu).solve(-(K[:n_in][:, dofs.strain] @ given))
+    else:
+        A = (K + sp.diags(np.r_[np.full(n_in, eps), np.zeros(nv)])).tocsc()
+        q = spla.splu(A).solve(np.r_[np.zeros(n_in), V * given])
+    u, w, e = dofs.unpack(q)
+    return Response(u, w, e, (K @ q)[dofs.strain] / V, _force_increments(packing, contacts, c, keep, law, q, dofs,
+                                                                          frictional, sliding_kept, f))
+
+
+def _force_increments(packing, contacts, c, keep, law, q, dofs, frictional, sliding, f):
+    """Elastic contact force increments k G q on the full contact list."""
+    from .network.rigidity import rigidity_matrix
+    G, gdofs = rigidity_matrix(packing, c, frictional=frictional, cell=True,
+                               rattlers=~np.isin(np.arange(packing.n), dofs.grains))
+    kn, kt = contact_stiffness(packing, c, law)
+    delta = (G @ q).reshape(len(c), -1)
+    df = np.zeros_like(delta)
+    df[:, 0] = kn * delta[:, 0]
+    if frictional:
+        df[:, 1:] = kt[:, None] * delta[:, 1:]
+        if sliding is not None and np.any(sliding):
+            from .network.rigidity import tangent_frame
+            norm = np.linalg.norm(f.ft, axis=1)
+            s = np.where((sliding & (norm > 0))[:, None], f.ft / np.where(norm > 0, norm, 1.0)[:, None], 0.0)
+            s_t = np.einsum("cta,ca->ct", tangent_frame(c.normal), s)
+            df[:, 1:] -= kt[:, None] * s_t * np.einsum("ct,ct->c", s_t, delta[:, 1:])[:, None]
+    sub = contact_forces(df.ravel(), c, gdofs)
+    fn, ft = np.zeros(len(contacts)), np.zeros((len(contacts), packing.d))
+    fn[keep], ft[keep] = sub.fn, sub.ft
+    return Forces(fn, ft)
