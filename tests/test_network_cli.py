@@ -1,0 +1,60 @@
+"""The ``qsgran rigidity`` and ``qsgran moduli`` commands."""
+import json
+
+import numpy as np
+import pytest
+
+from qsgran import Forces, from_name, io
+from qsgran.cli import main
+
+import lattices
+
+
+@pytest.fixture
+def fcc_file(tmp_path):
+    p = lattices.fcc(2, 2, 2)
+    c = lattices.touching_contacts(p)
+    law = from_name("linear-linear", kn=1.0, kt_over_kn=0.5, mu=0.5)
+    path = tmp_path / "fcc.h5"
+    io.save(path, p, c, Forces(np.full(len(c), 1e-6), np.zeros((len(c), 3))), attrs={"law": law.to_dict()})
+    return path
+
+
+def run(capsys, *argv):
+    status = main(list(argv))
+    out = capsys.readouterr()
+    return status, out.out, out.err
+
+
+def test_rigidity_json_keys_and_hand_counts(fcc_file, capsys):
+    status, out, _ = run(capsys, "rigidity", str(fcc_file), "--json")
+    result = json.loads(out)
+    assert status == 0
+    assert list(result) == ["n_grains", "n_rattlers", "n_contacts", "n_dof", "rank", "h", "k", "trivial", "gap",
+                            "isostatic"]
+    assert (result["h"], result["k"], result["isostatic"]) == (12 * 32 - 3, 0, False)     # frictional (mu = 0.5)
+    status, out, _ = run(capsys, "rigidity", str(fcc_file), "--frictionless")
+    assert status == 0 and "h = 93" in out
+
+
+def test_moduli_json_matches_closed_form(fcc_file, capsys):
+    status, out, _ = run(capsys, "moduli", str(fcc_file), "--json")
+    result = json.loads(out)
+    assert status == 0 and set(result) == {"C", "bulk", "shear", "bulk_voigt", "shear_voigt", "units"}
+    C = np.array(result["C"])
+    # FCC closed form with K_N = 1, K_T = 0.5 (tests/test_moduli_lattices.py); prestress 1e-6 shifts it by ~1e-6
+    assert np.isclose(C[0, 0], np.sqrt(2) * 1.5, rtol=1e-5) and np.isclose(C[3, 3], 1.5 / np.sqrt(2), rtol=1e-5)
+    status, out, _ = run(capsys, "moduli", str(fcc_file))
+    assert status == 0 and "B = " in out
+
+
+def test_bad_input_gives_one_line_and_status_2(tmp_path, capsys):
+    p = lattices.fcc(2, 2, 2)
+    path = tmp_path / "nolaw.h5"
+    io.save(path, p)
+    status, _, err = run(capsys, "moduli", str(path))
+    assert status == 2 and "law" in err and err.count("\n") == 1
+    status, _, err = run(capsys, "rigidity", str(path), "--tol", "0")
+    assert status == 2 and "tol" in err
+    status, _, err = run(capsys, "rigidity", str(tmp_path / "missing.h5"))
+    assert status == 2
