@@ -10,7 +10,7 @@ import pytest
 
 from qsgran.errors import InfeasibleError, InputError, SolverError
 from qsgran.rigid import AdmissibleSet, compatibility, force_range, load_factor, normal_force_functional, solve
-from qsgran.rigid.solution import checked
+from qsgran.rigid.solution import checked, project_to_cones
 
 # Interior-point optima are converged to a gap of 1e-10 (direct.SETTINGS); 1e-8 leaves
 # two decades for the relative error of a computed force or load factor.
@@ -153,3 +153,22 @@ def test_inadmissible_forces_are_refused():
         checked(problem, np.array([1.0, -0.1 + 1e-6]), problem.load)
     with pytest.raises(SolverError, match="non-finite"):
         checked(problem, np.array([np.nan, 0.0]), problem.load)
+
+
+def test_cone_projection_is_the_nearest_point():
+    """Moreau: v - P(v) is orthogonal to P(v) and lies in the polar cone; inside points are kept."""
+    mu = 0.5
+    problem = AdmissibleSet(np.zeros((9, 1)), [0.0], mu, 3)
+    f = np.array([1.0, 0.3, 0.1,     # inside: unchanged
+                  1.0, 2.0, -1.0,    # outside: projected on the boundary
+                  -1.0, 0.1, 0.0])   # in the polar cone: projected to 0
+    p = project_to_cones(problem, f).reshape(3, 3)
+    assert p[0] == pytest.approx(f[:3])
+    assert np.all(p[2] == 0)
+    t, x = mu * p[1, 0], p[1, 1:]
+    assert np.linalg.norm(x) == pytest.approx(t)
+    # Moreau in the coordinates (mu F_N, F_T) where the cone is the standard SOC
+    scaled = lambda v: np.r_[mu * v[0], v[1:]]                  # noqa: E731
+    r = scaled(f[3:6]) - scaled(p[1])
+    assert r @ scaled(p[1]) == pytest.approx(0.0, abs=1e-12)
+    assert r[0] <= -np.linalg.norm(r[1:]) + 1e-12               # r in the polar cone

@@ -17,7 +17,7 @@ import numpy as np
 from ..errors import InfeasibleError, SolverError
 from .mechanism import describe
 from .objectives import check_kind, linear_term, physical_objective, quadratic_weights
-from .solution import TOL, RigidSolution, checked
+from .solution import TOL, RigidSolution, checked, project_to_cones
 
 OPTIONS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10, "tol_infeas_abs": 1e-10,
            "tol_infeas_rel": 1e-10}
@@ -48,7 +48,7 @@ def solve_cvxpy(problem, objective="min-norm", *, stiffness=None, functional=Non
         raise SolverError(f"objective: the {objective!r} problem is unbounded (cvxpy status {prob.status})")
     if prob.status != cp.OPTIMAL:
         raise SolverError(f"cvxpy/Clarabel stopped with status {prob.status}")
-    f = red.full_forces(x.value)
+    f = project_to_cones(problem, red.full_forces(x.value))
     lam_value = float(lam.value) if extra else None
     load = problem.load if lam is None else problem.load + lam_value * np.asarray(direction, dtype=float)
     res, cone_violation = checked(problem, f, load, tol)

@@ -25,7 +25,7 @@ import scipy.sparse as sp
 from ..errors import InfeasibleError, InputError, SolverError
 from .mechanism import describe
 from .objectives import check_kind, linear_term, physical_objective, quadratic_weights
-from .solution import TOL, RigidSolution, checked
+from .solution import TOL, RigidSolution, checked, project_to_cones
 
 SETTINGS = {"verbose": False, "tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10,
             "tol_infeas_abs": 1e-10, "tol_infeas_rel": 1e-10, "max_iter": 200}
@@ -78,7 +78,7 @@ def solve_direct(problem, objective="min-norm", *, stiffness=None, functional=No
         raise SolverError(f"Clarabel stopped with status {status} after {sol.iterations} iterations")
     x = np.asarray(sol.x)
     n = len(red.rows)
-    f = red.full_forces(x[:n])
+    f = project_to_cones(problem, red.full_forces(x[:n]))
     lam = float(x[n]) if extra else None
     load = problem.load if lam is None else problem.load + lam * np.asarray(direction, dtype=float)
     res, cone = checked(problem, f, load, tol)

@@ -121,6 +121,36 @@ def residuals(problem, f, load):
     return float(res), float(cone)
 
 
+def project_to_cones(problem, f):
+    """Forces with every contact inside its cone (removes round-off violations).
+
+    The nearest point in the coordinates (mu F_N, F_T), where the cone is the
+    standard second-order cone.
+
+    Projection of (t, x) = (mu F_N, F_T) on ||x|| <= t:
+    unchanged inside, 0 inside the polar cone, else ((t + ||x||)/2)(1, x/||x||)
+    (Boyd & Vandenberghe, Convex Optimization, 2004, ex. 8.3). Interior-point
+    iterates violate the cones by round-off only, so the change is of that size;
+    :func:`checked` then verifies equilibrium and cones on the result.
+    """
+    c = problem.rows_per_contact
+    out = np.array(f, dtype=np.float64).reshape(-1, c)
+    if not problem.frictional:
+        out[:, 0] = np.maximum(out[:, 0], 0.0)
+        return out.ravel()
+    mu = problem.mu
+    t, x = mu * out[:, 0], out[:, 1:]
+    norm = np.linalg.norm(x, axis=1)
+    outside = norm > t
+    polar = outside & (norm <= -t)
+    edge = outside & ~polar
+    scale = 0.5 * (t[edge] + norm[edge])
+    out[edge, 0] = scale / mu
+    out[edge, 1:] = x[edge] * (scale / norm[edge])[:, None]
+    out[polar] = 0.0
+    return out.ravel()
+
+
 def checked(problem, f, load, tol=TOL):
     """Residuals of f, raising SolverError if either exceeds ``tol``."""
     if not np.all(np.isfinite(f)):
