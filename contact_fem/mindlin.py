@@ -56,7 +56,6 @@ def initial_state(model, normal_force):
     """Unloaded state: every contact node stuck, no slip."""
     n = len(model.r_nodes)
     contact = np.asarray(normal_force) > 0
-    model.tangential
     return TangentialState(contact, contact.copy(), np.zeros(n), np.zeros(n), np.zeros(n),
                            np.zeros(n + len(model.d_nodes)))
 

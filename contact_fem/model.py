@@ -75,7 +75,7 @@ class BodyModel:
     def normal(self):
         """Condensation of mode 0 onto the surface U_z dofs with r <= surface; far field = Boussinesq per unit force."""
         basis = self.basis0
-        surface, self.r_surface = _sorted_top(basis, "u^2", self.surface)
+        surface, _ = _sorted_top(basis, "u^2", self.surface)
         zero = basis.get_dofs("axis").all("u^1")
         far_r = np.setdiff1d(basis.get_dofs("far").all("u^1"), zero)
         far_z = basis.get_dofs("far").all("u^2")
@@ -98,7 +98,6 @@ class BodyModel:
         surface = np.concatenate([s_dofs, d_dofs[r > 0]])
         if not np.allclose(r, self.r_nodes):
             raise SolverError("mesh: mode-0 and mode-1 surface nodes differ")
-        self.d_nodes = np.flatnonzero(r > 0)
         far = [np.setdiff1d(basis.get_dofs("far").all(c), zero) for c in ("u^1", "u^2", "u^3")]
         values = []
         for k, dofs in enumerate(far):
@@ -107,11 +106,15 @@ class BodyModel:
         return Condensed(mode1_form(1.0, self.nu).assemble(basis), surface, zero,
                          np.concatenate(far), np.concatenate(values))
 
-    @property
+    @cached_property
     def r_nodes(self):
         """Radii of the surface nodes carried by the condensed systems (sorted)."""
-        self.normal
-        return self.r_surface
+        return _sorted_top(self.basis0, "u^2", self.surface)[1]
+
+    @cached_property
+    def d_nodes(self):
+        """Surface nodes off the axis, which carry a D dof (D = 0 on the axis)."""
+        return np.flatnonzero(self.r_nodes > 0)
 
 
 @lru_cache(maxsize=8)

@@ -10,6 +10,7 @@ MINDLIN_KEYS = ["nu", "mu", "ratio", "kt0_over_kn", "stick_radius_over_b", "tang
                 "dissipation"]
 
 
+@pytest.mark.slow
 def test_hertz_json(capsys):
     assert main(["hertz", "--nu", "0.3", "--E", "1e9", "--radius", "0.01", "--deflection", "1e-5", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -18,6 +19,7 @@ def test_hertz_json(capsys):
     assert out["force"] == pytest.approx(1e9 / 0.91 * 0.02 ** 0.5 / 3 * 1e-5 ** 1.5, rel=0.01)
 
 
+@pytest.mark.slow
 def test_mindlin_table_and_plots(capsys, tmp_path):
     assert main(["mindlin", "--nu", "0.3", "--mu", "0.5", "--ratio", "0.5", "--plots", str(tmp_path)]) == 0
     text = capsys.readouterr().out
@@ -25,6 +27,7 @@ def test_mindlin_table_and_plots(capsys, tmp_path):
     assert {p.name for p in tmp_path.iterdir()} == {"mindlin_traction.png", "mindlin_loop.png"}
 
 
+@pytest.mark.slow
 def test_mindlin_json(capsys):
     assert main(["mindlin", "--nu", "0.0", "--mu", "0.3", "--ratio", "0.25", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)

@@ -1,4 +1,5 @@
 """FE Hertz contact against the closed forms of Johnson (1985), sections 3.4 and 4.2."""
+# FE tests build a model (assembly, factorisation, condensation: 1-5 s, cached per process): marked slow.
 import numpy as np
 import pytest
 
@@ -16,6 +17,7 @@ def p0_model(nu, depth=1.0):
     return 2.0 * np.sqrt(depth) / (np.pi * (1.0 - nu ** 2))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("nu", [0.0, 0.3, 0.45])
 def test_force_and_contact_radius(nu):
     res = hertz_contact(nu, E, RADIUS, H, n_b=10)
@@ -25,6 +27,7 @@ def test_force_and_contact_radius(nu):
     assert res.p_max == pytest.approx(analytic.hertz_p0(E, nu, RADIUS, H), rel=0.01)
 
 
+@pytest.mark.slow
 def test_force_scales_as_h_three_halves():
     small, large = hertz_contact(0.3, E, RADIUS, H), hertz_contact(0.3, E, RADIUS, 4 * H)
     assert large.force / small.force == pytest.approx(8.0, rel=1e-9)   # exact by similarity of the model
@@ -39,6 +42,7 @@ def test_pressure_profile_l2():
     assert pressure_l2_error(r, p, 1.0, p0_model(0.3)) < 0.02
 
 
+@pytest.mark.slow
 def test_pressure_converges_under_refinement():
     errors = []
     for n_b in (5, 10):
@@ -49,6 +53,7 @@ def test_pressure_converges_under_refinement():
     assert errors[0] / errors[1] > 1.6
 
 
+@pytest.mark.slow
 def test_max_shear_and_depth():
     res = hertz_contact(0.3, E, RADIUS, H, n_b=10)
     tau, depth = analytic.hertz_tau_max(0.3)
@@ -58,6 +63,7 @@ def test_max_shear_and_depth():
     assert res.tau_max_depth / b == pytest.approx(depth, rel=0.03)
 
 
+@pytest.mark.slow
 def test_maximum_shear_lies_on_axis():
     model = body_model(0.3, 10)
     state = solve_normal(model, 1.0)
@@ -69,6 +75,7 @@ def test_maximum_shear_lies_on_axis():
     assert tau_grid == pytest.approx(tau_axis, rel=0.01)
 
 
+@pytest.mark.slow
 def test_axis_stresses():
     model = body_model(0.3, 10)
     state = solve_normal(model, 1.0)
@@ -81,6 +88,7 @@ def test_axis_stresses():
     assert np.allclose(rr, tt, atol=0.02 * p0)             # sigma_r = sigma_theta on the axis
 
 
+@pytest.mark.slow
 def test_inactive_when_not_pressed():
     state = solve_normal(body_model(0.3, 5), -0.1)
     assert state.force == 0.0 and not state.active.any()

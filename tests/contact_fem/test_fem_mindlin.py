@@ -20,6 +20,7 @@ def setup(nu, n_b=10):
     return model, normal, b
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("nu", [0.0, 0.3, 0.45])
 def test_no_slip_stiffness_ratio(nu):
     model, normal, _ = setup(nu)
@@ -28,6 +29,7 @@ def test_no_slip_stiffness_ratio(nu):
     assert ratio == pytest.approx(analytic.mindlin_stiffness_ratio(nu), rel=0.02)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("ratio", [0.25, 0.5, 0.75])
 def test_stick_radius(ratio):
     model, normal, b = setup(0.3)
@@ -39,6 +41,7 @@ def test_stick_radius(ratio):
     assert states[0].coulomb_excess < 0.01
 
 
+@pytest.mark.slow
 def test_loading_curve_and_stiffness_decay():
     model, normal, _ = setup(0.3)
     ratios = np.linspace(0.05, 0.9, 18)
@@ -57,6 +60,7 @@ def test_loading_curve_and_stiffness_decay():
     assert max(s.coulomb_excess for s in states) < 0.01
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("amplitude", [0.5, 0.9])
 def test_masing_unloading_and_dissipation(amplitude):
     model, normal, _ = setup(0.3)
@@ -80,6 +84,7 @@ def test_dissipation_closed_form_small_amplitude():
     assert np.allclose(analytic.mindlin_dissipation(x), 1.5 * 4 / 27 * x ** 3, rtol=0.02)
 
 
+@pytest.mark.slow
 def test_result_keys_and_values():
     res = mindlin_contact(0.3, 0.4, 0.5)
     d = res.to_dict()

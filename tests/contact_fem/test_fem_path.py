@@ -24,6 +24,7 @@ def friction(model):
     return compare(model, 0.3)
 
 
+@pytest.mark.slow
 def test_path_dependence_without_slip(model):
     nt = fe_path(model, *normal_then_tangential(H1, D1, 10), np.inf).ft[-1]
     prop = fe_path(model, *proportional(H1, D1, 200), np.inf).ft[-1]
@@ -34,12 +35,14 @@ def test_path_dependence_without_slip(model):
     assert prop / nt == pytest.approx(2.0 / 3.0, rel=0.01)       # the FE errors cancel in the ratio
 
 
+@pytest.mark.slow
 def test_law_reproduces_no_slip_path_dependence(no_slip):
     # with mu = inf the incremental law F_T += K_T(h) du_T is the continuum rule
     for name in ("normal_then_tangential", "proportional"):
         assert no_slip[name]["ft_law"] == pytest.approx(no_slip[name]["ft_fe"], rel=0.02)
 
 
+@pytest.mark.slow
 def test_receding_contact_matches_rescale(no_slip):
     # decreasing h at fixed delta: the stuck disk shrinks, F_T = K_T(h) delta (rescale rule)
     row = no_slip["rectangle"]
@@ -47,6 +50,7 @@ def test_receding_contact_matches_rescale(no_slip):
     assert row["work_fe"] == pytest.approx(row["work_law"], rel=0.05)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["tangential_cycle", "rectangle", "rectangle_reverse"])
 def test_closed_paths_never_create_energy(no_slip, friction, name):
     for res in (no_slip, friction):
@@ -55,16 +59,19 @@ def test_closed_paths_never_create_energy(no_slip, friction, name):
         assert res[name]["work_law"] >= -1e-9 * scale
 
 
+@pytest.mark.slow
 def test_without_rescale_the_law_creates_energy(no_slip):
     assert no_slip["rectangle"]["work_law_no_rescale"] < -0.5 * no_slip["rectangle"]["work_law"]
 
 
+@pytest.mark.slow
 def test_continuum_dissipates_more_than_the_law_at_small_amplitude(friction):
     # partial slip dissipates below the Coulomb limit, the law's elastic branch does not
     row = friction["tangential_cycle"]
     assert row["work_fe"] > 0 and row["max_difference"] > 0.05
 
 
+@pytest.mark.slow
 def test_random_closed_paths_law(seed=0):
     """Axis-parallel random cycles from a virgin contact: the rescaled law never creates energy."""
     rng = np.random.default_rng(seed)
