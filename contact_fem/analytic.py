@@ -129,9 +129,10 @@ def mindlin_dissipation(amplitude):
 
 
 def mindlin_traction(r, b, c, p0, mu):
-    """Cattaneo-Mindlin tangential traction q(r) = mu p0 [sqrt(1 - r^2/b^2) - (c/b) sqrt(1 - r^2/c^2)] (Johnson eq. 7.35).
+    """Cattaneo-Mindlin tangential traction (Johnson 1985, eq. 7.35).
 
-    The second term is present for r < c only; for c < r < b, q = mu p(r).
+    q(r) = mu p0 [sqrt(1 - r^2/b^2) - (c/b) sqrt(1 - r^2/c^2)]; the second term is
+    present for r < c only, so q = mu p(r) on the slip annulus c < r < b.
     """
     r = np.asarray(r, dtype=np.float64)
     inner = (c / b) * np.sqrt(np.clip(1.0 - (r / c) ** 2, 0.0, None)) if c > 0 else 0.0

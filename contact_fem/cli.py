@@ -10,6 +10,7 @@ import sys
 
 import numpy as np
 
+from qsgran.checks import positive
 from qsgran.errors import QsgranError
 
 from . import analytic
@@ -83,8 +84,7 @@ def run_mindlin(args):
 def run_path(args):
     """Result dict of ``contact-fem path`` and a plotting callback."""
     nu = check_nu(args.nu)
-    if not args.mu > 0:
-        raise QsgranError(f"mu: friction coefficient must be > 0 (inf for no slip), got {args.mu}")
+    positive(args.mu, "mu", allow_inf=True)
     model = body_model(nu, args.n_b)
     rows = compare(model, args.mu)
     nt, prop = rows["normal_then_tangential"]["ft_fe"], rows["proportional"]["ft_fe"]

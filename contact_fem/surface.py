@@ -46,7 +46,8 @@ class Condensed:
         k_ic = k[self.interior][:, self.surface].toarray()
         k_if_g = k[self.interior][:, self.far] @ self.far_values
         try:
-            self._solves = splu(k_ii, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True}).solve(np.column_stack([k_ic, k_if_g]))
+            factor = splu(k_ii, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+            self._solves = factor.solve(np.column_stack([k_ic, k_if_g]))
         except RuntimeError as exc:
             raise SolverError(f"stiffness: interior block is singular ({exc}); check the Dirichlet dofs") from None
         k_ci = k[self.surface][:, self.interior]

@@ -53,7 +53,7 @@ rows = [("F_N [N]", res.force, analytic.hertz_force(E, 0.3, R, H)),
         ("b [m]", res.contact_radius, b_th), ("p_max [Pa]", res.p_max, p0_th),
         ("tau_max/p_max", res.tau_max / res.p_max, tau_th), ("depth/b", res.tau_max_depth / b_th, depth_th)]
 for name, fe, exact in rows:
-    print(f"{name:>14s}  FE {fe:.5g}   closed form {exact:.5g}   error {fe / exact - 1:+.2%}")
+    print(f"{name:>14s}  FE {fe:.5g}  closed form {exact:.5g}  error {fe / exact - 1:+.2%}")
     assert abs(fe / exact - 1) < 0.03
 
 # %%
