@@ -46,6 +46,7 @@ def plot_fabric(contacts, mask, axis, path, bins=18):
         ax.plot(np.linspace(0, 2 * np.pi, 200), np.ones(200), "k--", lw=0.8)
         ax.set_title(r"$P(\cos\theta)$ against $\theta$ from the axis")
     ax.set_theta_zero_location("N")
+    ax.tick_params(axis="y", labelsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     return path
