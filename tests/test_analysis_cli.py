@@ -99,3 +99,16 @@ def test_summarize_3d_with_hertz_law():
     assert r["hertz"]["deflection"]["value"] == pytest.approx(h, rel=1e-12)
     assert r["hertz"]["stiffness"]["value"] == pytest.approx(500.0 * np.sqrt(h), rel=1e-12)
     assert r["M1"] is None  # no force above the mean: undefined, reported as null
+
+
+@pytest.mark.slow  # matplotlib
+def test_plots_in_3d(tmp_path):
+    from qsgran.analysis import gap_coordination
+    from qsgran.analysis.plots import plot_fabric, plot_force_distribution, plot_gap_coordination
+
+    p = lattices.fcc(2, 2, 2)
+    c = lattices.touching_contacts(p)
+    f = Forces(np.random.default_rng(0).exponential(1.0, len(c)), np.zeros((len(c), 3)))
+    paths = [plot_force_distribution(f, None, tmp_path / "f.png"), plot_fabric(c, None, "z", tmp_path / "b.png"),
+             plot_gap_coordination(gap_coordination(p), tmp_path / "z.png")]
+    assert all(path.read_bytes()[:4] == b"\x89PNG" for path in paths)
