@@ -46,7 +46,7 @@ def solve_cvxpy(problem, objective="min-norm", *, stiffness=None, functional=Non
         raise _infeasible(red, equilibrium.dual_value, prob.status)
     if prob.status in (cp.UNBOUNDED, cp.UNBOUNDED_INACCURATE):
         raise SolverError(f"objective: the {objective!r} problem is unbounded (cvxpy status {prob.status})")
-    if prob.status != cp.OPTIMAL:
+    if prob.status != cp.OPTIMAL and not (objective == "feasibility" and prob.status == cp.OPTIMAL_INACCURATE):
         raise SolverError(f"cvxpy/Clarabel stopped with status {prob.status}")
     f = project_to_cones(problem, red.full_forces(x.value))
     lam_value = float(lam.value) if extra else None

@@ -74,7 +74,7 @@ def solve_direct(problem, objective="min-norm", *, stiffness=None, functional=No
     if status in ("DualInfeasible", "AlmostDualInfeasible"):
         raise SolverError(f"objective: the {objective!r} problem is unbounded (Clarabel status {status}); "
                           "the load direction never exhausts the network, or the functional has no bound")
-    if status != "Solved":
+    if status != "Solved" and not (status == "AlmostSolved" and _accurate(sol, objective)):
         raise SolverError(f"Clarabel stopped with status {status} after {sol.iterations} iterations")
     x = np.asarray(sol.x)
     n = len(red.rows)
@@ -117,6 +117,20 @@ def assemble(red, weights, cvec, direction):
     cones = [clarabel.ZeroConeT(A_eq.shape[0])]
     cones += [clarabel.SecondOrderConeT(cs)] * (n // cs) if problem.frictional else [clarabel.NonnegativeConeT(n)]
     return P, q, A, b, cones, A_eq.shape[0]
+
+
+def _accurate(sol, objective, tol=1e-8):
+    """Accept an AlmostSolved stop that is optimal to ``tol`` all the same.
+
+    Degenerate (LP-like) problems often stall just above the 1e-10 tolerances of
+    :data:`SETTINGS`. The stop is kept if the duality gap and the primal and dual
+    residuals (scaled units) are below ``tol``; any admissible point solves a
+    feasibility problem. The returned forces are checked for admissibility anyway.
+    """
+    if objective == "feasibility":
+        return True
+    gap = abs(sol.obj_val - sol.obj_val_dual)
+    return bool(gap <= tol * max(1.0, abs(sol.obj_val)) and max(sol.r_prim, sol.r_dual) <= tol)
 
 
 def _settings(overrides):
