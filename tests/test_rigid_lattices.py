@@ -165,3 +165,19 @@ def test_rattler_in_a_hole_is_removed_and_carries_nothing(frictional):
     forces = s.forces(c)
     assert np.all(forces.fn[touching] == 0)
     assert forces.fn[~touching] == pytest.approx(1.0, rel=RTOL)
+
+
+def test_packing_level_bad_inputs():
+    from qsgran.errors import InputError
+    p = square(4, 4)
+    c = touching_contacts(p)
+    with pytest.raises(InputError, match="mu"):
+        admissible_set(p, c, -0.2, stress=np.eye(2))
+    with pytest.raises(InputError, match="stress"):
+        admissible_set(p, c, 0.3, stress=np.eye(3))
+    with pytest.raises(InputError, match="stress"):
+        admissible_set(p, c, 0.3, stress=[[1.0, 0.2], [0.0, 1.0]])        # not symmetric
+    with pytest.raises(InputError, match="grain_forces"):
+        admissible_set(p, c, 0.3, grain_forces=np.zeros((p.n, 3)))
+    with pytest.raises(InputError, match="torques"):
+        admissible_set(p, c, 0.0, torques=np.ones((p.n, 1)))             # frictionless grains

@@ -68,14 +68,7 @@ def solve_direct(problem, objective="min-norm", *, stiffness=None, functional=No
     solver = clarabel.DefaultSolver(P, q, A, b, cones, _settings(settings))
     sol = solver.solve()
     elapsed = time.perf_counter() - start
-    status = str(sol.status)
-    if status in ("PrimalInfeasible", "AlmostPrimalInfeasible"):
-        raise _infeasible(red, np.asarray(sol.z)[:m_eq], status, objective)
-    if status in ("DualInfeasible", "AlmostDualInfeasible"):
-        raise SolverError(f"objective: the {objective!r} problem is unbounded (Clarabel status {status}); "
-                          "the load direction never exhausts the network, or the functional has no bound")
-    if status != "Solved" and not (status == "AlmostSolved" and _accurate(sol, objective)):
-        raise SolverError(f"Clarabel stopped with status {status} after {sol.iterations} iterations")
+    _check_status(sol, red, m_eq, objective)
     x = np.asarray(sol.x)
     n = len(red.rows)
     f = project_to_cones(problem, red.full_forces(x[:n]))
@@ -117,6 +110,18 @@ def assemble(red, weights, cvec, direction):
     cones = [clarabel.ZeroConeT(A_eq.shape[0])]
     cones += [clarabel.SecondOrderConeT(cs)] * (n // cs) if problem.frictional else [clarabel.NonnegativeConeT(n)]
     return P, q, A, b, cones, A_eq.shape[0]
+
+
+def _check_status(sol, red, m_eq, objective):
+    """Raise InfeasibleError (with the mechanism) or SolverError unless the solve succeeded."""
+    status = str(sol.status)
+    if status in ("PrimalInfeasible", "AlmostPrimalInfeasible"):
+        raise _infeasible(red, np.asarray(sol.z)[:m_eq], status, objective)
+    if status in ("DualInfeasible", "AlmostDualInfeasible"):
+        raise SolverError(f"objective: the {objective!r} problem is unbounded (Clarabel status {status}); "
+                          "the load direction never exhausts the network, or the functional has no bound")
+    if status != "Solved" and not (status == "AlmostSolved" and _accurate(sol, objective)):
+        raise SolverError(f"Clarabel stopped with status {status} after {sol.iterations} iterations")
 
 
 def _accurate(sol, objective, tol=1e-8):
