@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
+from scipy.linalg.blas import dsyrk
+from scipy.sparse.csgraph import maximum_bipartite_matching
 
 from ..errors import SolverError
 
@@ -74,17 +76,41 @@ def dissection_tree(coords, widths, graph, leaf_size=64):
         left = coords[idx, axis] < np.median(coords[idx, axis])
         if left.all() or not left.any():
             return Node(idx)
-        sub = graph[idx][:, idx]
-        touch_l = sub[left][:, ~left].getnnz(axis=1) > 0
-        touch_r = sub[~left][:, left].getnnz(axis=1) > 0
         sep = np.zeros(len(idx), dtype=bool)
-        if touch_l.sum() <= touch_r.sum():
-            sep[np.flatnonzero(left)[touch_l]] = True
-        else:
-            sep[np.flatnonzero(~left)[touch_r]] = True
+        sep[vertex_separator(graph[idx][:, idx], left)] = True
         return Node(idx[sep], [build(idx[left & ~sep]), build(idx[~left & ~sep])])
 
     return build(np.arange(len(coords)))
+
+
+def vertex_separator(sub, left):
+    """Smallest set of vertices covering every edge between the two sides (Koenig's theorem).
+
+    A maximum matching of the bipartite graph of crossing edges, then the cover
+    (L - Z) + (R & Z), Z the vertices reached from unmatched left vertices by
+    alternating paths (Hopcroft & Karp matching via scipy).
+    """
+    lidx, ridx = np.flatnonzero(left), np.flatnonzero(~left)
+    cross = sp.csr_matrix(sub[lidx][:, ridx])
+    rows = np.flatnonzero(cross.getnnz(axis=1) > 0)
+    cols = np.flatnonzero(cross.getnnz(axis=0) > 0)
+    if len(rows) == 0:
+        return np.zeros(0, dtype=np.int64)
+    bip = cross[rows][:, cols].tocsr()
+    match_row = maximum_bipartite_matching(bip, perm_type="column")      # row -> column or -1
+    match_col = np.full(len(cols), -1)
+    match_col[match_row[match_row >= 0]] = np.flatnonzero(match_row >= 0)
+    seen_r, seen_c = match_row < 0, np.zeros(len(cols), dtype=bool)
+    frontier = np.flatnonzero(seen_r)
+    while len(frontier):
+        reach = np.unique(bip[frontier].indices)
+        new_c = reach[~seen_c[reach]]
+        seen_c[new_c] = True
+        back = match_col[new_c]
+        back = back[(back >= 0) & ~seen_r[np.maximum(back, 0)]]
+        seen_r[back] = True
+        frontier = back
+    return np.concatenate([lidx[rows[~seen_r]], ridx[cols[seen_c]]])
 
 
 def _postorder(node):
@@ -108,7 +134,7 @@ def _eliminate(M, nv, mode):
         try:
             L = la.cholesky(MVV, lower=True, check_finite=False)
             W = la.solve_triangular(L, MVB, lower=True, check_finite=False)
-            return MBB - W.T @ W, 0
+            return MBB - _gram(W), 0
         except la.LinAlgError:
             if mode == "cholesky":
                 raise SolverError("stiffness matrix: a block is not positive definite "
@@ -122,6 +148,14 @@ def _eliminate(M, nv, mode):
     Z = la.solve_banded((1, 1), ab, W, check_finite=False)   # A = lu D lu^T, W = lu^{-1} M_VB
     negatives = int(np.sum(_block_eigenvalues(dblock) < 0))
     return MBB - W.T @ Z, negatives
+
+
+def _gram(W):
+    """W^T W by a symmetric rank-k update (half the flops of a product)."""
+    if W.shape[1] < 1000:
+        return W.T @ W
+    upper = dsyrk(1.0, W, trans=1)
+    return np.triu(upper) + np.triu(upper, 1).T
 
 
 def _block_eigenvalues(dblock):
