@@ -123,7 +123,7 @@ def backbone(packing, contacts, forces, law, frictional, remove_rattlers, force_
 
 
 def elastic_tensor(packing, contacts, law, forces=None, frictional=True, remove_rattlers=True, geometric=True,
-                   sliding=None, tol=1e-9, force_tol=1e-6):
+                   sliding=None, tol=1e-9, force_tol=1e-6, lever="surface"):
     """Elastic tensor C by static condensation, with its isotropic and affine estimates.
 
     Parameters
@@ -142,6 +142,10 @@ def elastic_tensor(packing, contacts, law, forces=None, frictional=True, remove_
         Contacts without tangential stiffness along F_T.
     tol : float
         Eigenvalues of C below tol max|eig| are macroscopic mechanisms (set to 0).
+    force_tol : float
+        Relative force threshold of the rattler rule.
+    lever : {"surface", "overlap"}
+        Lever arm of the rotations (:func:`~qsgran.network.stiffness.stiffness_matrix`).
 
     Returns
     -------
@@ -153,7 +157,7 @@ def elastic_tensor(packing, contacts, law, forces=None, frictional=True, remove_
     c, f, rattlers, keep = backbone(packing, contacts, forces, law, frictional, remove_rattlers, force_tol)
     sliding_kept = None if sliding is None else np.asarray(sliding, dtype=bool)[keep]
     K, dofs = stiffness_matrix(packing, c, law, f, frictional=frictional, cell=True, rattlers=rattlers,
-                               geometric=geometric, sliding=sliding_kept)
+                               geometric=geometric, sliding=sliding_kept, lever=lever)
     V = packing.cell.volume
     S = condense(K, dofs, packing)
     C, mechanisms = _clean(S / V, tol)
@@ -253,7 +257,7 @@ class Response:
 
 
 def response(packing, contacts, law, forces=None, strain=None, stress=None, frictional=True, remove_rattlers=True,
-             geometric=True, sliding=None, force_tol=1e-6):
+             geometric=True, sliding=None, force_tol=1e-6, lever="surface"):
     """Displacements, rotations and contact force increments for a strain or stress increment.
 
     Exactly one of ``strain`` or ``stress`` (Voigt vectors, engineering shears,
@@ -266,7 +270,7 @@ def response(packing, contacts, law, forces=None, strain=None, stress=None, fric
     c, f, rattlers, keep = backbone(packing, contacts, forces, law, frictional, remove_rattlers, force_tol)
     sliding_kept = None if sliding is None else np.asarray(sliding, dtype=bool)[keep]
     K, dofs = stiffness_matrix(packing, c, law, f, frictional=frictional, cell=True, rattlers=rattlers,
-                               geometric=geometric, sliding=sliding_kept)
+                               geometric=geometric, sliding=sliding_kept, lever=lever)
     nv, n_in, V = dofs.n_strain, dofs.strain.start, packing.cell.volume
     given = np.asarray(strain if stress is None else stress, dtype=np.float64)
     if given.shape != (nv,):

@@ -44,7 +44,8 @@ def load(packing, law, c, ft_ref, q):
 def test_stiffness_equals_finite_differences_of_dem_forces(d, with_ft):
     """K = dL/dq by central differences of qsgran.dem.evaluate_forces, springs frozen.
 
-    Hertz-Mindlin, mu = inf (no sliding), no rescale (kt_ref=None). Step 1e-6 on O(1)
+    Hertz-Mindlin, mu = inf (no sliding), no rescale (kt_ref=None), the DEM's lever arm
+    R - h/2 in the relative displacement (lever="overlap"). Step 1e-6 on O(1)
     dofs: the truncation error is O(step^2 * third derivative) ~ 1e-12 relative, the
     round-off ~ 1e-16 / 1e-6 = 1e-10 relative to the force scale: tolerance 1e-6 of max|K|.
     """
@@ -59,7 +60,7 @@ def test_stiffness_equals_finite_differences_of_dem_forces(d, with_ft):
         ft_ref *= 0.3 * law.normal.force(c.overlap, 1.0)[:, None]
     n_dof = p.n * (d + (3 if d == 3 else 1)) + len(VOIGT[d])
     L0, out = load(p, law, c, ft_ref, np.zeros(n_dof))
-    K, dofs = stiffness_matrix(p, c, law, forces=Forces(out.fn, out.ft))
+    K, dofs = stiffness_matrix(p, c, law, forces=Forces(out.fn, out.ft), lever="overlap")
     assert K.shape == (n_dof, n_dof)
     step = 1e-6
     fd = np.empty((n_dof, n_dof))
@@ -70,10 +71,13 @@ def test_stiffness_equals_finite_differences_of_dem_forces(d, with_ft):
     scale = np.abs(fd).max()
     assert np.abs(K.toarray() - fd).max() < 1e-6 * scale
     # the geometric terms matter at this deflection: without them the match fails
-    K1, _ = stiffness_matrix(p, c, law, forces=Forces(out.fn, out.ft), geometric=False)
+    K1, _ = stiffness_matrix(p, c, law, forces=Forces(out.fn, out.ft), geometric=False, lever="overlap")
     assert np.abs(K1.toarray() - fd).max() > 1e-4 * scale
+    # the surface lever arm R of eq. (1) differs from the DEM's by O(h/R) (overlaps ~ 0.1 R here)
+    Ks, _ = stiffness_matrix(p, c, law, forces=Forces(out.fn, out.ft))
+    assert np.abs(Ks.toarray() - fd).max() > 1e-4 * scale
     if with_ft:   # and so do the friction terms (a), (b), (c)
-        K0, _ = stiffness_matrix(p, c, law, forces=Forces(out.fn, 0.0 * out.ft))
+        K0, _ = stiffness_matrix(p, c, law, forces=Forces(out.fn, 0.0 * out.ft), lever="overlap")
         assert np.abs(K0.toarray() - fd).max() > 1e-5 * scale
 
 

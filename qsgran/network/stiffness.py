@@ -45,7 +45,7 @@ def contact_stiffness(packing, contacts, law):
 
 
 def stiffness_matrix(packing, contacts, law, forces=None, frictional=True, cell=True, rattlers=None,
-                     geometric=True, sliding=None):
+                     geometric=True, sliding=None, lever="surface"):
     """Sparse stiffness matrix K (N_f x N_f) and its DofMap.
 
     Parameters
@@ -67,6 +67,12 @@ def stiffness_matrix(packing, contacts, law, forces=None, frictional=True, cell=
         Add the geometric terms (eq. (3), and the friction terms if frictional).
     sliding : array_like of bool (Nc,), optional
         Contacts treated as sliding: no tangential stiffness along F_T.
+    lever : {"surface", "overlap"}
+        Lever arm of the rotations in the relative displacement: R (eq. (1),
+        symmetric K^(1) = G^T k G), or l = R - h/2, the centre of the overlap, as in
+        the DEM kernels (qsgran.dem.kernels step 2; a rigid rotation of a pair then
+        loads no spring). Torques keep the lever arm R, so "overlap" gives
+        K^(1) = G^T k G_l, not symmetric, differing by O(h/R).
 
     Returns
     -------
@@ -87,8 +93,11 @@ def stiffness_matrix(packing, contacts, law, forces=None, frictional=True, cell=
     frame = tangent_frame(c.normal)
     fn, ft = forces.fn[k], forces.ft[k]
     K = rows[0].T @ sp.diags(kn) @ rows[0]
+    if lever not in ("surface", "overlap"):
+        raise InputError(f"lever: expected 'surface' or 'overlap', got {lever!r}")
     if frictional:
-        K = K + _tangential_springs(rows[1:], frame, kt, ft, _mask(sliding, len(contacts))[k])
+        kinematic = rows[1:] if lever == "surface" else _overlap_levers(rows[1:], c, packing.radii, frame, full)
+        K = K + _tangential_springs(rows[1:], kinematic, frame, kt, ft, _mask(sliding, len(contacts))[k])
     if geometric:
         ell = np.linalg.norm(c.branch, axis=1)
         for r in rows_ue[1:]:
@@ -112,14 +121,40 @@ def _mask(sliding, n):
     return sliding
 
 
-def _tangential_springs(trows, frame, kt, ft, sliding):
-    """sum_{t,t'} R_t^T diag(K_T (delta_tt' - s_t s_t')) R_t' (s = 0 off the sliding contacts)."""
+def _overlap_levers(trows, c, radii, frame, dofs):
+    """Tangential rows with the rotation entries scaled by l/R = 1 - h/(2R) for each grain."""
+    local = dofs.local_index()
+    nc, nrot, start = len(c), dofs.n_rot, dofs.rotations.start
+    if c.d == 2:
+        lever = (c.normal[:, None, 0] * frame[:, :, 1] - c.normal[:, None, 1] * frame[:, :, 0])[:, :, None]
+    else:
+        lever = np.cross(c.normal[:, None, :], frame)
+    out = []
+    for m, row in enumerate(trows):
+        vals, cols = [], []
+        for side in (0, 1):
+            g = local[c.ij[:, side]]
+            shrink = c.overlap / (2.0 * radii[c.ij[:, side]])
+            vals.append(lever[:, m, :] * shrink[:, None])
+            cols.append(start + g[:, None] * nrot + np.arange(nrot)[None, :])
+        correction = sp.csr_matrix((np.concatenate([v.ravel() for v in vals]),
+                                    (np.tile(np.repeat(np.arange(nc), nrot), 2),
+                                     np.concatenate([cl.ravel() for cl in cols]))), shape=row.shape)
+        out.append(row - correction)
+    return out
+
+
+def _tangential_springs(trows, kinematic, frame, kt, ft, sliding):
+    """sum_{t,t'} R_t^T diag(K_T (delta_tt' - s_t s_t')) R'_t' (s = 0 off the sliding contacts).
+
+    R' are the kinematic rows (equal to R for the surface lever arm).
+    """
     norm = np.linalg.norm(ft, axis=1)
     s = np.where((sliding & (norm > 0))[:, None], ft / np.where(norm > 0, norm, 1.0)[:, None], 0.0)
     s_t = np.einsum("cta,ca->ct", frame, s)
     K = 0
     for a, ra in enumerate(trows):
-        for b, rb in enumerate(trows):
+        for b, rb in enumerate(kinematic):
             K = K + ra.T @ sp.diags(kt * ((a == b) - s_t[:, a] * s_t[:, b])) @ rb
     return K
 
