@@ -1,0 +1,42 @@
+"""Compact explicit DEM in a periodic, stress- or strain-controlled cell.
+
+Modules: :mod:`~qsgran.dem.kernels` (numba contact law with objective spring
+history), :mod:`~qsgran.dem.neighbours` (Verlet list), :mod:`~qsgran.dem.control`
+(cell servo), :mod:`~qsgran.dem.integrator` (velocity Verlet),
+:mod:`~qsgran.dem.equilibrium` (criterion), :mod:`~qsgran.dem.engine`
+(:class:`Simulation`: runs, checkpoints, progress), :mod:`~qsgran.dem.procedures`
+(the seed's assembling procedures A, B, C, D).
+
+Force evaluation for other modules
+----------------------------------
+``evaluate_forces(packing, law, ij, image, ft_ref=None, kt_ref=None,
+branch_ref=None, rotation=None) -> ForceEvaluation`` evaluates, without any
+state, the grain forces ``force`` (N, d), torques ``torque`` ((N,) in 2D,
+(N, 3) in 3D), contact forces ``fn`` (M,), ``ft`` (M, d), stiffness ``kt`` (M,)
+and the Love-Weber ``stress`` (d, d) of the configuration ``packing`` for the
+pairs ``ij`` with image shifts ``image`` (r = x_j - x_i + H m), with springs
+frozen at a reference state (elastic tangential forces ``ft_ref``, K_T
+``kt_ref``, branch vectors ``branch_ref``) and rotation increments
+``rotation`` = theta since that reference. It runs the same kernel as the DEM,
+without damping: perturbing the positions, the cell and the rotations about the
+reference and differencing ``force``/``torque`` gives the stiffness matrix with
+frozen springs (sign: f is the force on j by i; ``force`` is the net force on
+each grain, so K = -d(force)/du).
+
+Checkpoint layout (``/dem`` group of a qsgran file, arrays padded to 3 components)
+-------------------------------------------------------------------------------
+``s`` (N,3) fractional positions, ``H`` (3,3) cell (H_zz = 1 in 2D), ``radii``,
+``v``, ``w`` (N,3) velocities and spins, ``force``, ``torque`` (N,3) of the last
+evaluation, ``body`` (N,3) body force, ``s_ref``, ``H_ref`` (last list build),
+``edot`` (3,3) cell strain rate, ``stress_sum`` (3,3), pair list ``pi``, ``pj``,
+``image`` (M,3), spring history ``rprev`` (M,3) branch, ``ft`` (M,3) elastic F_T,
+``ktp`` (M,) K_T, and the last ``fn``, ``ft_total``; attributes ``step``, ``time``,
+``dt``, ``dense``, ``d``, ``skin``, ``dt_fraction``, ``law``, ``control`` and the
+thresholds ``equilibrium.*``. The engine uses no random numbers after set-up.
+"""
+from .control import CellControl
+from .engine import Simulation
+from .equilibrium import Criterion, Residuals
+from .evaluate import ForceEvaluation, evaluate_forces
+
+__all__ = ["CellControl", "Criterion", "ForceEvaluation", "Residuals", "Simulation", "evaluate_forces"]

@@ -1,0 +1,81 @@
+"""Equilibrium criterion of a DEM state (shared/methods.md section 5.3).
+
+A state is in equilibrium when, at once,
+
+* every grain's net force |F_i| < ``force`` <F_N> (mean normal force over contacts);
+* every grain's net torque |T_i| < ``torque`` <F_N> a (a = mean diameter);
+* every stress-controlled component |sigma_ab - sigma_ext,ab| < ``stress`` P;
+* the kinetic energy per grain (translation and rotation) < ``kinetic`` P a^d.
+
+The thresholds (defaults 1e-4, 1e-4, 1e-4, 1e-8) are stored with every state.
+"""
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from ..checks import positive
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """Thresholds of the equilibrium criterion (module docstring)."""
+
+    force: float = 1e-4
+    torque: float = 1e-4
+    stress: float = 1e-4
+    kinetic: float = 1e-8
+
+    def __post_init__(self):
+        for name, value in asdict(self).items():
+            positive(value, f"criterion.{name}")
+
+    def to_dict(self):
+        """Thresholds as a plain dict (HDF5 attributes ``equilibrium.*``)."""
+        return {f"equilibrium.{k}": v for k, v in asdict(self).items()}
+
+
+@dataclass(frozen=True)
+class Residuals:
+    """Measured residuals, each divided by its scale (compare with :class:`Criterion`)."""
+
+    force: float
+    torque: float
+    stress: float
+    kinetic: float
+    mean_fn: float
+
+    def met(self, criterion):
+        """True when every residual is below its threshold (and forces exist)."""
+        return bool(self.mean_fn > 0 and self.force < criterion.force and self.torque < criterion.torque
+                    and self.stress < criterion.stress and self.kinetic < criterion.kinetic)
+
+    def to_dict(self):
+        """Plain dict (HDF5 attributes ``residual.*``)."""
+        return {f"residual.{k}": float(v) for k, v in asdict(self).items()}
+
+
+def residuals(force, torque, fn, kinetic, stress, control, diameter):
+    """Scaled residuals of a state.
+
+    Parameters
+    ----------
+    force, torque : (N, 3) net forces and torques on the grains
+    fn : (M,) normal forces of the listed pairs (0 for open pairs)
+    kinetic : float, total kinetic energy
+    stress : (d, d) Love-Weber stress
+    control : CellControl or None (no stress component controlled)
+    diameter : float, mean grain diameter a
+    """
+    carrying = fn[fn > 0]
+    mean_fn = float(carrying.mean()) if len(carrying) else 0.0
+    scale = mean_fn if mean_fn > 0 else np.inf
+    n, d = len(force), stress.shape[0]
+    stress_res = 0.0
+    pressure = 1.0
+    if control is not None:
+        pressure = control.pressure
+        if np.any(control.stressed):
+            stress_res = float(np.max(np.abs(stress - control.target)[control.stressed])) / pressure
+    return Residuals(force=float(np.sqrt(np.max(np.sum(force ** 2, axis=1)))) / scale,
+                     torque=float(np.sqrt(np.max(np.sum(torque ** 2, axis=1)))) / (scale * diameter),
+                     stress=stress_res, kinetic=kinetic / (n * pressure * diameter ** d), mean_fn=mean_fn)

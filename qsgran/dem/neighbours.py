@@ -1,0 +1,73 @@
+"""Verlet neighbour list with a skin in the periodic deformable cell.
+
+A pair (i < j) is listed when its surfaces are closer than the skin delta_s,
+|r_ij| < R_i + R_j + delta_s, with r_ij the nearest periodic image. The pairs are
+searched with a periodic k-d tree in fractional coordinates, whose radius is
+scaled by |H^-1|_2 (the largest fractional length of a Cartesian vector of unit
+length), then filtered in real space (shared/methods.md section 5.4). The spring
+history (elastic F_T, K_T, previous branch vector) is carried across rebuilds by
+the pair key k = i N + j, matched with ``np.searchsorted``; new pairs start with
+no tangential force.
+"""
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..cell import Cell
+from ..errors import InputError
+
+
+def build_pairs(s, H, radii, skin, d):
+    """Listed pairs of fractional positions s (N, 3) in the padded cell H (3, 3).
+
+    Returns
+    -------
+    pi, pj : ndarray of int64, shape (M,)
+        Sorted by key i N + j, with i < j.
+    image : ndarray of float64, shape (M, 3)
+        Integer image shifts of j (as floats, padded).
+    branch : ndarray, shape (M, 3)
+        r = H (s_j - s_i + m).
+    """
+    cell = Cell(H[:d, :d])
+    cutoff = 2.0 * radii.max() + skin
+    if np.any(cell.widths() <= 2.0 * cutoff):
+        raise InputError(f"n: the periodic cell (widths {np.round(cell.widths(), 3).tolist()}) is narrower than "
+                         f"twice the neighbour range {cutoff:.3g}; use more grains")
+    frac = s[:, :d] - np.floor(s[:, :d])
+    frac[frac >= 1.0] = 0.0
+    tree = cKDTree(frac, boxsize=1.0)
+    found = tree.query_pairs(cutoff * np.linalg.norm(cell.inverse, 2), output_type="ndarray")
+    found = np.sort(found, axis=1)
+    dx = (frac[found[:, 1]] - frac[found[:, 0]]) @ cell.H.T
+    branch, image = cell.minimum_image(dx)
+    keep = np.linalg.norm(branch, axis=1) < radii[found[:, 0]] + radii[found[:, 1]] + skin
+    found, image, branch = found[keep], image[keep], branch[keep]
+    order = np.argsort(found[:, 0] * len(radii) + found[:, 1], kind="stable")
+    pad = np.zeros((len(order), 3))
+    pad_branch = np.zeros((len(order), 3))
+    pad[:, :d] = image[order]
+    pad_branch[:, :d] = branch[order]
+    return found[order, 0].copy(), found[order, 1].copy(), pad, pad_branch
+
+
+def carry_history(old_keys, new_keys, old_arrays, fresh_arrays):
+    """Copy the per-pair history of pairs present in both lists.
+
+    Parameters
+    ----------
+    old_keys, new_keys : ndarray of int64
+        Sorted pair keys i N + j of the old and new lists.
+    old_arrays : sequence of ndarray
+        History arrays aligned with ``old_keys``.
+    fresh_arrays : sequence of ndarray
+        Arrays aligned with ``new_keys`` holding the values for new pairs; the
+        entries of pairs already listed are overwritten from ``old_arrays``.
+    """
+    if len(old_keys) == 0 or len(new_keys) == 0:
+        return fresh_arrays
+    where = np.searchsorted(old_keys, new_keys)
+    where = np.minimum(where, len(old_keys) - 1)
+    found = old_keys[where] == new_keys
+    for old, fresh in zip(old_arrays, fresh_arrays):
+        fresh[found] = old[where[found]]
+    return fresh_arrays
