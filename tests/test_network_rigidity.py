@@ -171,3 +171,16 @@ def test_force_vector_roundtrip_and_shapes(frictional):
     assert np.allclose(back.fn[kept], forces.fn[kept])
     assert np.allclose(back.ft[kept], forces.ft[kept] if frictional else 0.0)
     assert np.all(back.fn[np.setdiff1d(np.arange(len(c)), kept)] == 0)
+
+
+def test_network_facade_binds_the_functions():
+    from qsgran import from_name
+    from qsgran.network import Network, count
+
+    p = cubic_lattice(2)
+    c = find_contacts(p)
+    forces = Forces(np.ones(len(c)), np.zeros((len(c), 2)))
+    net = Network(p, c, forces, from_name("linear-linear", kn=1.0, kt_over_kn=0.5))
+    assert np.abs(net.load()[:2 * p.n]).max() < 1e-13
+    assert net.counts().h == count(p, c, forces).h
+    assert net.stiffness()[0].shape == (net.rigidity()[1].n_dof,) * 2

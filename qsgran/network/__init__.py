@@ -19,10 +19,14 @@ count(packing, contacts, forces=None, frictional=True, cell=True, remove_rattler
 stiffness_matrix(packing, contacts, law, forces=None, frictional=True, cell=True,
     rattlers=None, geometric=True, sliding=None) -> (K, DofMap): K = G^T k G plus the
     geometric terms, equal to the finite-difference Jacobian of the DEM's forces.
+Network(packing, contacts, forces=None, law=None, frictional=True)
+    thin facade binding these inputs: .rigidity(), .load(), .counts(), .stiffness().
+The elastic tensor and load increments are in :mod:`qsgran.moduli`.
 """
 from .counts import Counts, count, find_rattlers
+from .facade import Network
 from .stiffness import contact_stiffness, elastic_forces, stiffness_matrix
 from .rigidity import DofMap, VOIGT, contact_forces, force_vector, rigidity_matrix, tangent_frame
 
-__all__ = ["Counts", "count", "find_rattlers", "contact_stiffness", "elastic_forces", "stiffness_matrix",
+__all__ = ["Network", "Counts", "count", "find_rattlers", "contact_stiffness", "elastic_forces", "stiffness_matrix",
            "DofMap", "VOIGT", "contact_forces", "force_vector", "rigidity_matrix", "tangent_frame"]

@@ -206,12 +206,11 @@ def rigidity_matrix(packing, contacts, frictional=True, cell=True, rattlers=None
 
     Examples
     --------
-    >>> from qsgran import Cell, Packing
-    >>> from qsgran.contacts import find_contacts
-    >>> p = Packing([[0.5, 0.5], [1.5, 0.5]], [0.5, 0.5], Cell.box([2.0, 3.0]))
-    >>> G, dofs = rigidity_matrix(p, find_contacts(p))
+    >>> from qsgran import Cell, Packing, contacts_from_pairs
+    >>> p = Packing([[0.5, 0.5], [1.5, 0.5]], [0.5, 0.5], Cell.box([3.0, 3.0]))
+    >>> G, dofs = rigidity_matrix(p, contacts_from_pairs(p, [[0, 1]]))
     >>> G.shape, dofs.n_dof
-    ((4, 9), 9)
+    ((2, 9), 9)
     """
     d = packing.d
     grains, kept = keep_masks(packing.n, contacts, rattlers)
