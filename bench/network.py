@@ -1,7 +1,7 @@
 """Benchmark of the network solver on an N = 4000 frictional 3D packing (not a test).
 
 The packing: 4000 bidisperse spheres (diameter ratio 1.4), compressed from a gas in
-small affine steps to Phi = 0.68 and relaxed after each step by L-BFGS on the
+small affine steps to Phi = 0.70 and relaxed after each step by L-BFGS on the
 harmonic overlap energy (a fast frictionless relaxation written here; no DEM
 packing of this size is stored in the repository). Contact law: linear-linear,
 K_N = 1, K_T / K_N = 0.8235 (Mindlin at nu = 0.3), frictional network (d rows
@@ -12,7 +12,11 @@ factorisations: the count and the gap certificate) and of
 ``qsgran.moduli.elastic_tensor`` (full 6 x 6 tensor), peak resident memory.
 Prints JSON and writes bench/results/network.json.
 
-Usage: python bench/network.py [--n 4000] [--seed 0]
+OpenBLAS runs single-threaded here (set before numpy loads): on this 2-core machine
+shared by several jobs, its spinning threads made the many small dense fronts of the
+elimination ~10x slower (N = 1000: 15 s with 2 threads under load, 1.2 s with one).
+
+Usage: python bench/network.py [--n 4000] [--seed 0] [--packing FILE] [--save FILE]
 """
 import argparse
 import json
@@ -20,12 +24,14 @@ import os
 import resource
 import time
 
-import numpy as np
-from scipy.optimize import minimize
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from qsgran import Forces, Packing, find_contacts, from_name, granular_gas
-from qsgran.moduli import elastic_tensor
-from qsgran.network import count
+import numpy as np  # noqa: E402
+from scipy.optimize import minimize  # noqa: E402
+
+from qsgran import Forces, Packing, find_contacts, from_name, granular_gas, io  # noqa: E402
+from qsgran.moduli import elastic_tensor  # noqa: E402
+from qsgran.network import count  # noqa: E402
 
 
 class OverlapEnergy:
@@ -85,13 +91,21 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--n", type=int, default=4000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--packing", help="reuse a packing saved by --save (skips the relaxation)")
+    parser.add_argument("--save", help="save the relaxed packing to this qsgran file")
     args = parser.parse_args()
-    (p, prep_s) = timed(packing, args.n, 0.68, args.seed)
+    if args.packing:
+        p, prep_s = io.load(args.packing).packing, None
+    else:
+        p, prep_s = timed(packing, args.n, 0.70, args.seed)
     c = find_contacts(p)
     forces = Forces(c.overlap, np.zeros((len(c), 3)))
+    if args.save:
+        io.save(args.save, p, c, forces)
     law = from_name("linear-linear", kn=1.0, kt_over_kn=0.8235, mu=0.5)
     counts, count_s = timed(count, p, c, forces, frictional=True, method="sparse")
     moduli, moduli_s = timed(elastic_tensor, p, c, law, forces, frictional=True)
+    overlap_lever, overlap_s = timed(elastic_tensor, p, c, law, forces, frictional=True, lever="overlap")
     frictionless, frictionless_s = timed(count, p, c, forces, frictional=False, method="sparse")
     result = {
         "n_grains": p.n, "n_contacts": len(c), "phi": p.solid_fraction, "packing_s": prep_s,
@@ -101,6 +115,9 @@ def main():
         "counts_frictionless": {"h": frictionless.h, "k": frictionless.k, "seconds": frictionless_s},
         "moduli": {"bulk": moduli.bulk, "shear": moduli.shear, "bulk_affine": moduli.bulk_affine,
                    "shear_affine": moduli.shear_affine, "seconds": moduli_s},
+        "moduli_dem_lever": {"bulk": overlap_lever.bulk, "shear": overlap_lever.shear, "seconds": overlap_s,
+                             "note": "lever='overlap': non-symmetric K, LU fronts"},
+        "load_average_1min": os.getloadavg()[0],
         "peak_rss_gb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6,
         "cpu_count": os.cpu_count(),
     }

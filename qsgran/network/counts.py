@@ -32,7 +32,7 @@ import scipy.sparse.linalg as spla
 
 from ..analysis import connectivity
 from ..errors import InputError, SolverError
-from .elimination import schur_complement
+from .elimination import dissection_plan, schur_complement
 from .rigidity import rigidity_matrix
 
 DENSE_LIMIT = 2500
@@ -205,8 +205,9 @@ def _sparse_rank(G, scale, tol, packing, dofs, gap_probe):
         lam_max = float(np.linalg.eigvalsh(A.toarray()).max())
     if lam_max <= 0.0:
         return 0, 1.0, tol
-    zeros = inertia_count(A, tol ** 2 * lam_max, packing, dofs)
-    probe = inertia_count(A, (gap_probe * tol) ** 2 * lam_max, packing, dofs)
+    plan = dissection_plan(A, grain_dof_table(dofs), *_positions(packing, dofs))
+    zeros = inertia_count(A, tol ** 2 * lam_max, packing, dofs, plan)
+    probe = inertia_count(A, (gap_probe * tol) ** 2 * lam_max, packing, dofs, plan)
     gap = gap_probe * tol if probe == zeros else tol
     return dofs.n_dof - zeros, gap, tol
 
@@ -220,11 +221,16 @@ def grain_dof_table(dofs):
     return np.hstack(table)
 
 
-def inertia_count(A, sigma, packing, dofs):
+def _positions(packing, dofs):
+    """Fractional coordinates in [0, 1) of the kept grains, and the cell widths."""
+    s = packing.cell.fractional(packing.x[dofs.grains])
+    return s - np.floor(s), packing.cell.widths()
+
+
+def inertia_count(A, sigma, packing, dofs, plan=None):
     """Number of eigenvalues of the symmetric matrix A below sigma (Sylvester's law)."""
     shifted = (A - sigma * sp.eye(A.shape[0])).tocsr()
-    s = packing.cell.fractional(packing.x[dofs.grains])
-    s -= np.floor(s)
     root = np.arange(dofs.strain.start, dofs.n_dof)
-    S, negatives = schur_complement(shifted, grain_dof_table(dofs), root, s, packing.cell.widths(), mode="inertia")
+    S, negatives = schur_complement(shifted, grain_dof_table(dofs), root, *_positions(packing, dofs),
+                                    mode="inertia", plan=plan)
     return negatives + int(np.sum(np.linalg.eigvalsh(S) < 0)) if len(root) else negatives

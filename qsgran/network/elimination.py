@@ -122,7 +122,10 @@ def _postorder(node):
 def _eliminate(M, nv, mode):
     """Eliminate the first nv rows/cols of the dense front M.
 
-    Returns the update on the remaining block and the number of negative pivots.
+    Symmetric modes read and write only the upper triangle (the fronts keep the
+    global elimination order, so the extend-add maps upper to upper); "lu" uses
+    the full matrix. Returns the update on the remaining block and the number of
+    negative pivots.
     """
     MVV, MVB, MBB = M[:nv, :nv], M[:nv, nv:], M[nv:, nv:]
     if nv == 0:
@@ -130,17 +133,18 @@ def _eliminate(M, nv, mode):
     if mode == "lu":
         lu_piv = la.lu_factor(MVV, check_finite=False)
         return MBB - M[nv:, :nv] @ la.lu_solve(lu_piv, MVB, check_finite=False), 0
-    if mode == "cholesky" or mode == "inertia":
-        try:
-            L = la.cholesky(MVV, lower=True, check_finite=False)
-            W = la.solve_triangular(L, MVB, lower=True, check_finite=False)
-            return MBB - _gram(W), 0
-        except la.LinAlgError:
-            if mode == "cholesky":
-                raise SolverError("stiffness matrix: a block is not positive definite "
-                                  "(unstable state or unregularised mechanism)") from None
-    lu, dblock, perm = la.ldl(MVV, lower=True, hermitian=True, check_finite=False)
-    W = la.solve_triangular(lu[perm], MVB[perm], lower=True, unit_diagonal=True, check_finite=False)
+    try:
+        R = la.cholesky(MVV, lower=False, check_finite=False)          # reads the upper triangle
+        W = la.solve_triangular(R, MVB, trans="T", lower=False, check_finite=False)
+        if W.shape[1] == 0:
+            return MBB, 0
+        return dsyrk(-1.0, W, beta=1.0, c=np.asfortranarray(MBB), trans=1, lower=0), 0
+    except la.LinAlgError:
+        if mode == "cholesky":
+            raise SolverError("stiffness matrix: a block is not positive definite "
+                              "(unstable state or unregularised mechanism)") from None
+    lu, dblock, perm = la.ldl(MVV, lower=False, hermitian=True, check_finite=False)
+    W = la.solve_triangular(lu[perm], MVB[perm], lower=False, unit_diagonal=True, check_finite=False)
     ab = np.zeros((3, nv))
     ab[0, 1:] = np.diag(dblock, 1)
     ab[1] = np.diag(dblock)
@@ -148,14 +152,6 @@ def _eliminate(M, nv, mode):
     Z = la.solve_banded((1, 1), ab, W, check_finite=False)   # A = lu D lu^T, W = lu^{-1} M_VB
     negatives = int(np.sum(_block_eigenvalues(dblock) < 0))
     return MBB - W.T @ Z, negatives
-
-
-def _gram(W):
-    """W^T W by a symmetric rank-k update (half the flops of a product)."""
-    if W.shape[1] < 1000:
-        return W.T @ W
-    upper = dsyrk(1.0, W, trans=1)
-    return np.triu(upper) + np.triu(upper, 1).T
 
 
 def _block_eigenvalues(dblock):
@@ -173,7 +169,7 @@ def _block_eigenvalues(dblock):
     return np.asarray(vals)
 
 
-def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_size=64):
+def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_size=64, plan=None):
     """Eliminate every grain dof of the symmetric matrix A onto the root dofs.
 
     Parameters
@@ -189,6 +185,9 @@ def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_
         "inertia": indefinite fronts fall back to a Bunch-Kaufman LDL^T;
         "lu": A need not be symmetric (dense LU with partial pivoting on the
         fronts; the structure is still symmetric); no inertia (0 returned).
+    leaf_size : int
+    plan : tuple, optional
+        Output of :func:`dissection_plan` for this sparsity (computed if omitted).
 
     Returns
     -------
@@ -200,9 +199,45 @@ def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_
     A = sp.csr_matrix(A)
     AT = A.T.tocsr() if mode == "lu" else A
     root = np.asarray(root, dtype=np.int64)
-    graph = grain_graph(A, grain_dofs)
-    tree = dissection_tree(coords, widths, graph, leaf_size)
-    order = list(_postorder(tree))
+    graph, order, rank, last = plan if plan is not None else dissection_plan(A, grain_dofs, coords, widths,
+                                                                             leaf_size)
+    boundary, update, negatives = {}, {}, 0
+    where = np.full(A.shape[0], -1, dtype=np.int64)
+    for node in order:
+        near = [graph[node.grains].indices] + [boundary.pop(id(c)) for c in node.children]
+        near = np.unique(np.concatenate(near))
+        bgrains = near[rank[near] > last[id(node)]]
+        bgrains = bgrains[np.argsort(rank[bgrains])]       # global order: upper triangles stay upper
+        vdofs = grain_dofs[node.grains].ravel()
+        nv = len(vdofs)
+        fdofs = np.concatenate([vdofs, grain_dofs[bgrains].ravel(), root])
+        where[fdofs] = np.arange(len(fdofs))
+        M = np.zeros((len(fdofs), len(fdofs)))
+        M[:nv] = A[vdofs][:, fdofs].toarray()
+        if mode == "lu":
+            M[nv:, :nv] = AT[vdofs][:, fdofs[nv:]].toarray().T
+        for child in node.children:
+            cdofs, U = update.pop(id(child))
+            at = where[cdofs]
+            M[np.ix_(at, at)] += U
+        U, neg = _eliminate(M, nv, mode)
+        negatives += neg
+        where[fdofs] = -1
+        boundary[id(node)] = bgrains
+        update[id(node)] = (fdofs[nv:], U)
+    _, U = update.pop(id(order[-1]))    # the root front's boundary is exactly the root dofs
+    if mode != "lu":
+        U = np.triu(U) + np.triu(U, 1).T
+    return A[root][:, root].toarray() + U, negatives
+
+
+def dissection_plan(A, grain_dofs, coords, widths, leaf_size=64):
+    """Grain graph, postordered dissection tree, grain ranks and the last rank of each subtree.
+
+    Reusable by several eliminations of matrices with the same sparsity.
+    """
+    graph = grain_graph(sp.csr_matrix(A), grain_dofs)
+    order = list(_postorder(dissection_tree(coords, widths, graph, leaf_size)))
     rank = np.empty(len(grain_dofs), dtype=np.int64)
     last = {}
     pos = 0
@@ -210,28 +245,4 @@ def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_
         rank[node.grains] = np.arange(pos, pos + len(node.grains))
         pos += len(node.grains)
         last[id(node)] = pos - 1
-    boundary, update, negatives = {}, {}, 0
-    where = np.full(A.shape[0], -1, dtype=np.int64)
-    for node in order:
-        near = [graph[node.grains].indices] + [boundary.pop(id(c)) for c in node.children]
-        near = np.unique(np.concatenate(near))
-        bgrains = near[rank[near] > last[id(node)]]
-        vdofs = grain_dofs[node.grains].ravel()
-        fdofs = np.concatenate([vdofs, grain_dofs[bgrains].ravel(), root])
-        where[fdofs] = np.arange(len(fdofs))
-        M = np.zeros((len(fdofs), len(fdofs)))
-        rows = A[vdofs][:, fdofs].toarray()
-        M[:len(vdofs)] = rows
-        M[len(vdofs):, :len(vdofs)] = (AT[vdofs][:, fdofs[len(vdofs):]].toarray().T if mode == "lu"
-                                       else rows[:, len(vdofs):].T)
-        for child in node.children:
-            cdofs, U = update.pop(id(child))
-            at = where[cdofs]
-            M[np.ix_(at, at)] += U
-        U, neg = _eliminate(M, len(vdofs), mode)
-        negatives += neg
-        where[fdofs] = -1
-        boundary[id(node)] = bgrains
-        update[id(node)] = (fdofs[len(vdofs):], U)
-    _, U = update.pop(id(tree))    # the root front's boundary is exactly the root dofs
-    return A[root][:, root].toarray() + U, negatives
+    return graph, order, rank, last
