@@ -144,7 +144,8 @@ class Simulation:
         return done, rebuild
 
     def _adapt_time_step(self):
-        """Shorten dt if a contact became stiffer than the initial estimate."""
+        """Shorten dt if a contact became stiffer than the initial estimate (at list rebuilds only,
+        so that the trajectory does not depend on how a run is split)."""
         if self.kn_max > 0:
             mass, _ = self._derived()
             self.dt = min(self.dt, self.dt_fraction * float(np.sqrt(0.5 * mass.min() / self.kn_max)))
@@ -182,7 +183,7 @@ class Simulation:
         if steps < 0:
             raise InputError(f"steps: must be >= 0, got {steps}")
         start, wall, pair_updates, contact_updates = self.step, time.perf_counter(), 0, 0
-        next_check = check_every
+        next_check = check_every - self.step % check_every  # checks at multiples of check_every
         next_save = self.step + checkpoint_every if checkpoint_every else None
         met = False
         while self.step - start < steps:
@@ -195,7 +196,7 @@ class Simulation:
             next_check -= done
             if rebuild:
                 self._rebuild()
-            self._adapt_time_step()
+                self._adapt_time_step()
             if next_save is not None and self.step >= next_save:
                 self.save(checkpoint, attrs)
                 next_save += checkpoint_every
@@ -256,17 +257,28 @@ class Simulation:
         """Mean stress tr(sigma)/d."""
         return float(np.trace(self.stress)) / self.d
 
-    def kinetic_energy(self):
-        """Translational plus rotational kinetic energy of the fluctuating motion."""
+    def kinetic_energy(self, min_contacts=0):
+        """Translational plus rotational kinetic energy of the fluctuating motion.
+
+        Parameters
+        ----------
+        min_contacts : int
+            Count only grains with at least this many force-carrying contacts.
+        """
         mass, moment = self._derived()
         a = self.a
-        return 0.5 * float(np.sum(mass * np.sum(a["v"] ** 2, axis=1)) + np.sum(moment * np.sum(a["w"] ** 2, axis=1)))
+        per_grain = mass * np.sum(a["v"] ** 2, axis=1) + moment * np.sum(a["w"] ** 2, axis=1)
+        if min_contacts > 0:
+            touching = a["fn"] > 0
+            degree = np.bincount(np.concatenate([a["pi"][touching], a["pj"][touching]]), minlength=len(mass))
+            per_grain = per_grain[degree >= min_contacts]
+        return 0.5 * float(np.sum(per_grain))
 
     def residuals(self):
         """Equilibrium residuals (:func:`qsgran.dem.equilibrium.residuals`)."""
         a = self.a
         spin = a["torque"][:, 2:] if self.d == 2 else a["torque"]
-        return residuals(a["force"][:, :self.d] + a["body"][:, :self.d], spin, a["fn"], self.kinetic_energy(),
+        return residuals(a["force"][:, :self.d] + a["body"][:, :self.d], spin, a["fn"], self.kinetic_energy(2),
                          self.stress, self.control, 2.0 * float(a["radii"].mean()))
 
     def contacts_and_forces(self):

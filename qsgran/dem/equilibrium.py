@@ -5,7 +5,11 @@ A state is in equilibrium when, at once,
 * every grain's net force |F_i| < ``force`` <F_N> (mean normal force over contacts);
 * every grain's net torque |T_i| < ``torque`` <F_N> a (a = mean diameter);
 * every stress-controlled component |sigma_ab - sigma_ext,ab| < ``stress`` P;
-* the kinetic energy per grain (translation and rotation) < ``kinetic`` P a^d.
+* the kinetic energy (translation and rotation) of the grains with at least two
+  force-carrying contacts, divided by N, < ``kinetic`` P a^d. Grains with fewer
+  contacts carry no force in a frictional packing (rattlers); with no dissipation
+  but collisions they may keep moving in their cages, and spin freely (a single
+  contact does not resist pivoting), without affecting the forces.
 
 The thresholds (defaults 1e-4, 1e-4, 1e-4, 1e-8) are stored with every state.
 """

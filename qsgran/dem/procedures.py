@@ -1,0 +1,184 @@
+"""The seed's isotropic assembling procedures A, B, C, D (Agnolin & Roux, PRE 76, 061302, 2007).
+
+Each starts from a random non-overlapping granular gas at Phi = 0.45 and
+compresses it isotropically at pressure P (reduced units: P = 1) with the inertia
+number capped (I <= 1e-4 once the grains touch) until equilibrium:
+
+* A: friction mu0 = 0 while compressing, then mu = 0.3 and re-equilibrate;
+* B: mu0 = 0.02 (imperfect lubrication), then mu = 0.3;
+* C: from the frictionless equilibrium of A, dilate all coordinates by lambda
+  (1.005), agitate (random velocities, frictionless collisions for a set time),
+  then compress with mu = 0.3 (the seed's vibration procedure);
+* D: mu0 = mu = 0.3.
+
+A procedure is a list of stages; checkpoints record the stage in progress
+(root attribute ``stage``; a finished stage is saved as the start of the next),
+so that :func:`prepare` resumes where it stopped and continues the same trajectory.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import io
+from ..checks import dimension, positive
+from ..errors import InputError
+from ..packing import draw_diameters, granular_gas
+from .control import CellControl
+from .engine import Simulation
+
+PROCEDURES = {"A": [("compress", "mu0"), ("compress", "mu")],
+              "B": [("compress", "mu0"), ("compress", "mu")],
+              "C": [("compress", "mu0"), ("agitate", None), ("compress", "mu")],
+              "D": [("compress", "mu")]}
+DEFAULT_MU0 = {"A": 0.0, "B": 0.02, "C": 0.0, "D": None}
+
+
+@dataclass(frozen=True)
+class Recipe:
+    """Parameters of a preparation (reduced units: a = 1, P = 1, m = 1).
+
+    Parameters
+    ----------
+    procedure : {"A", "B", "C", "D"}
+    params : qsgran.params.Params
+        kappa, mu (final friction), nu, zeta, inertia (requested I), law, d.
+    mu0 : float, optional
+        Friction during the first compression (default per procedure).
+    polydispersity : float, optional
+        a_max/a_min of a uniform diameter distribution (default 1 in 3D, 1.4 in 2D,
+        since identical disks crystallise).
+    phi0 : float
+        Solid fraction of the initial gas (0.45).
+    dilation : float
+        lambda of procedure C (1.005).
+    agitation_speed, agitation_time : float
+        rms speed (in sqrt(aP/m)) given to the grains in C, and the duration of the
+        frictionless, undamped collisions (in sqrt(m/(aP))).
+    """
+
+    procedure: str
+    params: object
+    mu0: float | None = None
+    polydispersity: float | None = None
+    phi0: float = 0.45
+    dilation: float = 1.005
+    agitation_speed: float = 0.1
+    agitation_time: float = 20.0
+
+    def __post_init__(self):
+        if self.procedure not in PROCEDURES:
+            raise InputError(f"procedure: expected one of {sorted(PROCEDURES)}, got {self.procedure!r}")
+        if self.mu0 is not None:
+            positive(self.mu0, "mu0", allow_zero=True)
+        if self.polydispersity is not None and positive(self.polydispersity, "polydispersity") < 1:
+            raise InputError(f"polydispersity: a_max/a_min must be >= 1, got {self.polydispersity}")
+        if positive(self.dilation, "dilation (lambda)") <= 1:
+            raise InputError(f"dilation (lambda): must be > 1 to open the contacts, got {self.dilation}")
+        positive(self.agitation_speed, "agitation_speed")
+        positive(self.agitation_time, "agitation_time")
+
+    def friction(self, which):
+        """Friction coefficient of a stage ("mu0" or "mu")."""
+        if which == "mu":
+            return self.params.mu
+        mu0 = DEFAULT_MU0[self.procedure] if self.mu0 is None else self.mu0
+        return self.params.mu if mu0 is None else mu0
+
+    def ratio(self):
+        """a_max/a_min of the diameters."""
+        if self.polydispersity is not None:
+            return self.polydispersity
+        return 1.0 if self.params.d == 3 else 1.4
+
+    def to_dict(self):
+        """Attributes of the prepared file."""
+        return {"procedure": self.procedure, "mu0": self.friction("mu0"), "polydispersity": self.ratio(),
+                "phi0": self.phi0, "dilation": self.dilation, "agitation_speed": self.agitation_speed,
+                "agitation_time": self.agitation_time, "params": self.params.to_dict()}
+
+
+def initial_simulation(recipe, n, seed):
+    """The granular gas of the recipe, in a Simulation under isotropic pressure P = 1."""
+    d = dimension(recipe.params.d)
+    if int(n) < 2:
+        raise InputError(f"n: a packing needs N >= 2 grains, got {n}")
+    rng = np.random.default_rng(seed)
+    diameters = draw_diameters(int(n), rng, recipe.ratio())
+    diameters = diameters / diameters.mean()
+    gas = granular_gas(int(n), d, recipe.phi0, diameters, seed=seed)
+    control = CellControl.isotropic(1.0, d, inertia=recipe.params.inertia)
+    return Simulation(gas, recipe.params.contact_law(recipe.friction("mu0")), control)
+
+
+def agitate(sim, recipe, seed):
+    """Procedure C's vibration: dilate by lambda, random velocities, frictionless undamped collisions."""
+    d = sim.d
+    sim.a["H"][:d, :d] *= recipe.dilation
+    rng = np.random.default_rng(seed + 1)
+    v = np.zeros_like(sim.a["v"])
+    v[:, :d] = rng.normal(0.0, recipe.agitation_speed / np.sqrt(d), (len(v), d))
+    v -= v.mean(axis=0)
+    sim.a["v"][:] = v
+    sim.a["w"][:] = 0.0
+    sim.law = recipe.params.replace(zeta=0.0).contact_law(0.0)
+    sim.control = CellControl.fixed(d)
+    sim.settle()
+    return int(np.ceil(recipe.agitation_time / sim.dt))
+
+
+def run_stage(sim, recipe, stage, steps, seed, checkpoint=None, checkpoint_every=None, progress=False, attrs=None):
+    """Run stage number ``stage`` of the recipe; returns the run report."""
+    kind, which = PROCEDURES[recipe.procedure][stage]
+    attrs = {**(attrs or {}), "stage": stage}
+    if kind == "agitate":  # short: no checkpoint inside, it restarts from its beginning
+        report = sim.run(agitate(sim, recipe, seed), progress=progress)
+        sim.control = CellControl.isotropic(1.0, sim.d, inertia=recipe.params.inertia)
+        sim.dense, sim.p_avg = 0.0, 0.0
+        return report
+    sim.law = recipe.params.contact_law(recipe.friction(which))
+    return sim.run(steps, until_equilibrium=True, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
+                   progress=progress, attrs=attrs)
+
+
+def prepare(recipe, n, seed, steps, output=None, checkpoint_every=None, progress=False, resume=None):
+    """Prepare a packing by the recipe, stage after stage, to equilibrium.
+
+    Parameters
+    ----------
+    recipe : Recipe
+    n, seed : int
+    steps : int
+        Step budget of each compression stage.
+    output : path, optional
+        File written at the end, and used for checkpoints.
+    checkpoint_every : int, optional
+    resume : path, optional
+        A checkpoint written by an interrupted :func:`prepare` (same recipe).
+
+    Returns
+    -------
+    sim : Simulation
+    reports : list of dict
+        One run report per stage run.
+
+    Raises
+    ------
+    ConvergenceError
+        If a stage does not reach equilibrium in its budget (the checkpoint keeps
+        the last state).
+    """
+    attrs = {"seed": int(seed), **recipe.to_dict()}
+    if resume is not None:
+        record = io.load(resume)
+        if record.attrs.get("procedure") != recipe.procedure:
+            raise InputError(f"resume: {resume} was prepared by procedure {record.attrs.get('procedure')!r}, "
+                             f"not {recipe.procedure!r}")
+        sim, first = Simulation.from_record(record), int(record.attrs.get("stage", 0))
+    else:
+        sim, first = initial_simulation(recipe, n, seed), 0
+    reports = []
+    for stage in range(first, len(PROCEDURES[recipe.procedure])):
+        reports.append(run_stage(sim, recipe, stage, steps, seed, output, checkpoint_every, progress, attrs))
+        if output is not None:  # the next stage starts from here on resume
+            sim.save(output, {**attrs, "stage": stage + 1, "equilibrium": bool(reports[-1]["equilibrium"])})
+    return sim, reports
