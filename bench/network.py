@@ -82,9 +82,10 @@ def packing(n, phi, seed):
 
 
 def timed(fn, *args, **kwargs):
-    start = time.perf_counter()
+    """Result, wall time and CPU time of this process (the machine is shared: both are reported)."""
+    start, cpu = time.perf_counter(), time.process_time()
     out = fn(*args, **kwargs)
-    return out, time.perf_counter() - start
+    return out, (time.perf_counter() - start, time.process_time() - cpu)
 
 
 def main():
@@ -97,13 +98,14 @@ def main():
     if args.packing:
         p, prep_s = io.load(args.packing).packing, None
     else:
-        p, prep_s = timed(packing, args.n, 0.70, args.seed)
+        p, (prep_s, _) = timed(packing, args.n, 0.70, args.seed)
     c = find_contacts(p)
     forces = Forces(c.overlap, np.zeros((len(c), 3)))
     if args.save:
         io.save(args.save, p, c, forces)
     law = from_name("linear-linear", kn=1.0, kt_over_kn=0.8235, mu=0.5)
     counts, count_s = timed(count, p, c, forces, frictional=True, method="sparse")
+    _, count1_s = timed(count, p, c, forces, frictional=True, method="sparse", gap_probe=None)
     moduli, moduli_s = timed(elastic_tensor, p, c, law, forces, frictional=True)
     overlap_lever, overlap_s = timed(elastic_tensor, p, c, law, forces, frictional=True, lever="overlap")
     frictionless, frictionless_s = timed(count, p, c, forces, frictional=False, method="sparse")
@@ -111,11 +113,14 @@ def main():
         "n_grains": p.n, "n_contacts": len(c), "phi": p.solid_fraction, "packing_s": prep_s,
         "counts": {"n_dof": counts.n_dof, "n_rows": counts.n_rows, "rank": counts.rank, "h": counts.h,
                    "k": counts.k, "n_rattlers": counts.n_rattlers, "trivial": counts.trivial, "gap": counts.gap,
-                   "seconds": count_s},
-        "counts_frictionless": {"h": frictionless.h, "k": frictionless.k, "seconds": frictionless_s},
+                   "seconds": count_s[0], "cpu_seconds": count_s[1],
+                   "seconds_without_gap_certificate": count1_s[0], "cpu_seconds_without_gap_certificate": count1_s[1]},
+        "counts_frictionless": {"h": frictionless.h, "k": frictionless.k, "seconds": frictionless_s[0],
+                                "cpu_seconds": frictionless_s[1]},
         "moduli": {"bulk": moduli.bulk, "shear": moduli.shear, "bulk_affine": moduli.bulk_affine,
-                   "shear_affine": moduli.shear_affine, "seconds": moduli_s},
-        "moduli_dem_lever": {"bulk": overlap_lever.bulk, "shear": overlap_lever.shear, "seconds": overlap_s,
+                   "shear_affine": moduli.shear_affine, "seconds": moduli_s[0], "cpu_seconds": moduli_s[1]},
+        "moduli_dem_lever": {"bulk": overlap_lever.bulk, "shear": overlap_lever.shear, "seconds": overlap_s[0],
+                             "cpu_seconds": overlap_s[1],
                              "note": "lever='overlap': non-symmetric K, LU fronts"},
         "load_average_1min": os.getloadavg()[0],
         "peak_rss_gb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6,

@@ -58,3 +58,17 @@ def test_bad_input_gives_one_line_and_status_2(tmp_path, capsys):
     assert status == 2 and "tol" in err
     status, _, err = run(capsys, "rigidity", str(tmp_path / "missing.h5"))
     assert status == 2
+
+
+def test_file_without_forces_recomputes_them_from_the_law(tmp_path, capsys):
+    """No stored forces: F_N from the overlaps and the law (F_T = 0), rattlers by topology."""
+    p = lattices.fcc(2, 2, 2)
+    c = lattices.touching_contacts(p)
+    law = from_name("linear-linear", kn=1.0, kt_over_kn=0.5, mu=0.5)
+    path = tmp_path / "noforces.h5"
+    io.save(path, p, c, attrs={"law": law.to_dict()})
+    status, out, _ = run(capsys, "moduli", str(path), "--json")
+    C = np.array(json.loads(out)["C"])
+    assert status == 0 and np.isclose(C[0, 0], np.sqrt(2) * 1.5, rtol=1e-8)
+    status, out, _ = run(capsys, "rigidity", str(path), "--json")
+    assert status == 0 and json.loads(out)["h"] == 12 * 32 - 3

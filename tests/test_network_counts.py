@@ -132,3 +132,17 @@ def test_schur_complement_matches_dense():
     _, neg_all = schur_complement(shifted, grain_dof_table(dofs), np.zeros(0, int), s, p.cell.widths(),
                                   mode="inertia", leaf_size=16)
     assert neg == np.sum(np.linalg.eigvalsh(Kd[np.ix_(inner, inner)] - 0.5 * np.eye(len(inner))) < 0)
+
+
+@pytest.mark.slow
+def test_sparse_count_equals_dense_svd_on_500_grains():
+    """T2 at N = 500 (tests/data/soft500.h5, frictionless: 1500 grain dofs + 6)."""
+    import os
+
+    from qsgran import io
+    record = io.load(os.path.join(os.path.dirname(__file__), "data", "soft500.h5"))
+    args = (record.packing, record.contacts, record.forces)
+    dense = count(*args, frictional=False, method="dense")
+    sparse = count(*args, frictional=False, method="sparse")
+    assert (dense.rank, dense.h, dense.k) == (sparse.rank, sparse.h, sparse.k)
+    assert dense.zero_max < 1e-10 < dense.gap

@@ -130,8 +130,9 @@ def count(packing, contacts, forces=None, frictional=True, cell=True, remove_rat
     vectors : bool
         Return self-stress states and mechanisms (dense method only).
     force_tol : float
-    gap_probe : float
-        Factor of the second (certifying) count of the sparse method.
+    gap_probe : float or None
+        Factor of the second (certifying) count of the sparse method; None skips
+        it (one factorisation; the reported gap is then tol, uncertified).
 
     Returns
     -------
@@ -207,6 +208,8 @@ def _sparse_rank(G, scale, tol, packing, dofs, gap_probe):
         return 0, 1.0, tol
     plan = dissection_plan(A, grain_dof_table(dofs), *_positions(packing, dofs))
     zeros = inertia_count(A, tol ** 2 * lam_max, packing, dofs, plan)
+    if gap_probe is None:
+        return dofs.n_dof - zeros, tol, tol
     probe = inertia_count(A, (gap_probe * tol) ** 2 * lam_max, packing, dofs, plan)
     gap = gap_probe * tol if probe == zeros else tol
     return dofs.n_dof - zeros, gap, tol
