@@ -146,3 +146,26 @@ def test_sparse_count_equals_dense_svd_on_500_grains():
     sparse = count(*args, frictional=False, method="sparse")
     assert (dense.rank, dense.h, dense.k) == (sparse.rank, sparse.h, sparse.k)
     assert dense.zero_max < 1e-10 < dense.gap
+
+
+def test_sliding_contacts_count_one_row_each():
+    """Sliding contacts with F_T = 0 count like frictionless rows; rotations are then free.
+
+    With F_T = mu F_N t the merged row n + mu t is a different constraint but still one:
+    the number of rows drops from d N_c to N_c either way (Henkes et al., EPL 90, 14003, 2010).
+    """
+    from qsgran import Forces
+    p = lattices.triangular(4, 2)
+    c = lattices.touching_contacts(p)
+    all_sliding = np.ones(len(c), bool)
+    f0 = Forces(np.ones(len(c)), np.zeros((len(c), 2)))
+    r = count(p, c, f0, frictional=True, sliding=all_sliding, remove_rattlers=False)
+    r0 = count(p, c, f0, frictional=False, remove_rattlers=False)
+    assert r.n_rows == len(c) and r.h == r0.h and r.k_total == r0.k_total + p.n    # one free spin per disk
+    t = np.stack([-c.normal[:, 1], c.normal[:, 0]], axis=1)
+    f1 = Forces(np.ones(len(c)), 0.3 * t)
+    r1 = count(p, c, f1, frictional=True, sliding=all_sliding, remove_rattlers=False)
+    assert r1.n_rows == len(c) and r1.h - r1.k_total == r1.n_rows - r1.n_dof
+    half = np.arange(len(c)) % 2 == 0
+    r2 = count(p, c, f1, frictional=True, sliding=half, remove_rattlers=False)
+    assert r2.n_rows == 2 * len(c) - half.sum()

@@ -33,7 +33,7 @@ import scipy.sparse.linalg as spla
 from ..analysis import connectivity
 from ..errors import InputError, SolverError
 from .elimination import dissection_plan, schur_complement
-from .rigidity import rigidity_matrix
+from .rigidity import rigidity_matrix, sliding_rows
 
 DENSE_LIMIT = 2500
 
@@ -109,7 +109,7 @@ def trivial_modes(packing, contacts, dofs):
 
 
 def count(packing, contacts, forces=None, frictional=True, cell=True, remove_rattlers=True, tol=1e-8,
-          method="auto", vectors=False, force_tol=1e-6, gap_probe=1e3):
+          method="auto", vectors=False, force_tol=1e-6, gap_probe=1e3, sliding=None):
     """Rank of G, h, k, trivial modes, spectral gap and isostaticity verdict.
 
     Parameters
@@ -130,6 +130,9 @@ def count(packing, contacts, forces=None, frictional=True, cell=True, remove_rat
     vectors : bool
         Return self-stress states and mechanisms (dense method only).
     force_tol : float
+    sliding : array_like of bool (Nc,), optional
+        Fully mobilised contacts, counted with one row along their force direction
+        (:func:`~qsgran.network.rigidity.sliding_rows`; needs forces, frictional).
     gap_probe : float or None
         Factor of the second (certifying) count of the sparse method; None skips
         it (one factorisation; the reported gap is then tol, uncertified).
@@ -149,6 +152,13 @@ def count(packing, contacts, forces=None, frictional=True, cell=True, remove_rat
         rattlers, carrying = find_rattlers(packing, contacts, forces, frictional, force_tol)
         sub = contacts.subset(carrying)
     G, dofs = rigidity_matrix(packing, sub, frictional=frictional, cell=cell, rattlers=rattlers)
+    n_rows = dofs.n_rows
+    if sliding is not None:
+        if forces is None:
+            raise InputError("sliding: sliding contacts need the contact forces (their force direction)")
+        keep = carrying if remove_rattlers else np.ones(len(contacts), dtype=bool)
+        G = sliding_rows(G, dofs, sub, forces.subset(keep), np.asarray(sliding, dtype=bool)[keep])
+        n_rows = G.shape[0]
     if method == "auto":
         method = "dense" if dofs.n_dof <= DENSE_LIMIT else "sparse"
     if vectors and method != "dense":
@@ -159,12 +169,12 @@ def count(packing, contacts, forces=None, frictional=True, cell=True, remove_rat
     else:
         (rank, gap, zero_max), modes = _sparse_rank(G, scale, tol, packing, dofs, gap_probe), None
     trivial = trivial_modes(packing, sub, dofs)
-    h, k_total = dofs.n_rows - rank, dofs.n_dof - rank
-    if h - k_total != dofs.n_rows - dofs.n_dof or min(h, k_total) < 0:
+    h, k_total = n_rows - rank, dofs.n_dof - rank
+    if h - k_total != n_rows - dofs.n_dof or min(h, k_total) < 0:
         raise SolverError(f"Maxwell-Calladine identity violated (h = {h}, k_total = {k_total})")
     k = k_total - sum(trivial.values())
     stresses, mechanisms = modes if modes is not None else (None, None)
-    return Counts(packing.n, int(rattlers.sum()), len(dofs.contacts), dofs.n_dof, dofs.n_rows, int(rank), int(h),
+    return Counts(packing.n, int(rattlers.sum()), len(dofs.contacts), dofs.n_dof, n_rows, int(rank), int(h),
                   int(k), int(k_total), trivial, float(gap), float(zero_max), tol, method, bool(h == 0 and k == 0),
                   rattlers, dofs, stresses, mechanisms)
 

@@ -312,3 +312,45 @@ def contact_forces(f, contacts, dofs):
     if dofs.frictional:
         ft[k] = np.einsum("cr,cra->ca", f[:, 1:], tangent_frame(contacts.normal[k]))
     return Forces(fn, ft)
+
+
+def sliding_rows(G, dofs, contacts, forces, sliding):
+    """G with each sliding contact's d rows merged into one along its force direction.
+
+    A fully mobilised contact carries f = F_N (n + F_T / F_N) with a fixed direction,
+    one unknown instead of d (the "generalised isostaticity" count of Henkes, van
+    Hecke & van Saarloos, EPL 90, 14003, 2010): its row is sum_r (f . e_r / F_N) G_r.
+
+    Parameters
+    ----------
+    G : sparse matrix from :func:`rigidity_matrix` (frictional)
+    dofs : DofMap
+    contacts : Contacts
+        The full contact list used to build G.
+    forces : Forces
+    sliding : array_like of bool (Nc,)
+        Sliding contacts (on the full list; those not in ``dofs.contacts`` are ignored).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        Rows: the d rows of each non-sliding kept contact (in order), then one row
+        per sliding contact (in order).
+    """
+    if not dofs.frictional:
+        raise InputError("sliding: sliding contacts need the frictional rigidity matrix (frictional=True)")
+    sliding = np.asarray(sliding, dtype=bool)
+    if sliding.shape != (len(contacts),):
+        raise InputError(f"sliding: expected a boolean mask of shape ({len(contacts)},), got {sliding.shape}")
+    slide = sliding[dofs.contacts]
+    fn = forces.fn[dofs.contacts]
+    if np.any(fn[slide] <= 0):
+        raise InputError("sliding: a sliding contact needs F_N > 0 to fix its force direction")
+    d = dofs.d
+    f = force_vector(contacts, forces, dofs).reshape(-1, d)
+    weights = np.where(slide[:, None], f / np.where(fn > 0, fn, 1.0)[:, None], 0.0)
+    merged = sp.diags(weights.ravel()) @ G
+    blocks = sp.csr_matrix((np.ones(dofs.n_rows), (np.repeat(np.arange(len(slide)), d), np.arange(dofs.n_rows))),
+                           shape=(len(slide), dofs.n_rows)) @ merged
+    keep_rows = np.repeat(~slide, d)
+    return sp.vstack([G[np.flatnonzero(keep_rows)], blocks[np.flatnonzero(slide)]]).tocsr()
