@@ -25,8 +25,8 @@ def add_arguments(parser):
                         "forces, or an isotropic pressure 1")
     parser.add_argument("--mu", type=float, help="friction coefficient (default: the file's contact law)")
     parser.add_argument("--objective", choices=OBJECTIVES, default="min-norm",
-                        help="what to compute (default min-norm); range: [min, max] of F_N of --contact; "
-                        "load-factor: max lambda for stress + lambda * --stress-increment")
+                        help="what to compute (default min-norm); range: [min, max] of F_N of --contact "
+                        "(objective = max - min); load-factor: max lambda for stress + lambda * --stress-increment")
     parser.add_argument("--contact", type=int, default=0, help="contact index for --objective range")
     parser.add_argument("--stress-increment", help="load-factor direction, a stress in Voigt order")
     parser.add_argument("--method", choices=("direct", "cvxpy"), default="direct",
@@ -43,24 +43,14 @@ def run(args):
         raise InputError("--mu: the file has no contact law; pass the friction coefficient with --mu")
     sigma = _stress(args.stress, p, c, record.forces, "--stress")
     problem = rigid.admissible_set(p, c, mu, stress=sigma)
-    out = {"n_contacts": len(c)}
-    if args.objective == "range":
-        low, high = rigid.force_range(problem, rigid.normal_force_functional(problem, _contact(args, problem)),
-                                      method=args.method)
-        sol = high
-        out["fn_range"] = [low.objective, high.objective]
-        out["objective"] = high.objective - low.objective
-        residual = max(low.max_equilibrium_residual, high.max_equilibrium_residual)
-        cone = max(low.max_cone_violation, high.max_cone_violation)
-        solve_s = low.solve_s + high.solve_s
-    else:
-        sol = _solve(args, problem, p, c, law)
-        out["objective"] = sol.objective
-        residual, cone, solve_s = sol.max_equilibrium_residual, sol.max_cone_violation, sol.solve_s
-        if sol.load_factor is not None:
-            out["load_factor"] = sol.load_factor
-    return {"status": sol.status, **out, "max_equilibrium_residual": residual, "max_cone_violation": cone,
-            "solve_s": solve_s}
+    if args.objective != "range":
+        return {**_solve(args, problem, p, c, law).summary(), "n_contacts": len(c)}
+    low, high = rigid.force_range(problem, rigid.normal_force_functional(problem, _contact(args, problem)),
+                                  method=args.method)
+    return {"status": high.status, "objective": high.objective - low.objective, "n_contacts": len(c),
+            "max_equilibrium_residual": max(low.max_equilibrium_residual, high.max_equilibrium_residual),
+            "max_cone_violation": max(low.max_cone_violation, high.max_cone_violation),
+            "solve_s": low.solve_s + high.solve_s, "fn_range": [low.objective, high.objective]}
 
 
 def _solve(args, problem, p, c, law):
