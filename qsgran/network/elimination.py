@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg as la
 import scipy.sparse as sp
+from numba import njit
 from scipy.linalg.blas import dsyrk
 from scipy.sparse.csgraph import maximum_bipartite_matching
 
@@ -219,7 +220,10 @@ def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_
         for child in node.children:
             cdofs, U = update.pop(id(child))
             at = where[cdofs]
-            M[np.ix_(at, at)] += U
+            if mode == "lu":
+                M[np.ix_(at, at)] += U
+            else:
+                _extend_add_upper(M, at, U)
         U, neg = _eliminate(M, nv, mode)
         negatives += neg
         where[fdofs] = -1
@@ -229,6 +233,16 @@ def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_
     if mode != "lu":
         U = np.triu(U) + np.triu(U, 1).T
     return A[root][:, root].toarray() + U, negatives
+
+
+@njit(cache=True)
+def _extend_add_upper(M, at, U):
+    """M[at[a], at[b]] += U[a, b] for a <= b (the upper triangle, order preserved)."""
+    n = at.shape[0]
+    for a in range(n):
+        row = at[a]
+        for b in range(a, n):
+            M[row, at[b]] += U[a, b]
 
 
 def dissection_plan(A, grain_dofs, coords, widths, leaf_size=64):
