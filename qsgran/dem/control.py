@@ -49,6 +49,11 @@ class CellControl:
     gas_time : float
         Averaging time of the pressure that decides the end of the gas phase
         (default 1 time unit sqrt(m/(aP)), long against a collision).
+    coupled : bool
+        Drive the stress-controlled diagonal components together by their mean
+        mismatch (a homothetic cell controlled by the mean stress). Frictionless
+        packings have almost no shear stiffness and creep under any deviatoric
+        mismatch, so a per-component servo hardly converges for them.
     """
 
     stressed: np.ndarray
@@ -60,6 +65,7 @@ class CellControl:
     pressure_gas: float = 5e-2
     servo_periods: float = 4.0
     gas_time: float = 1.0
+    coupled: bool = False
 
     def __post_init__(self):
         stressed = np.asarray(self.stressed, dtype=bool)
@@ -139,19 +145,20 @@ class CellControl:
         return {"stressed": self.stressed.astype(int).tolist(), "target": self.target.tolist(),
                 "rate": self.rate.tolist(), "pressure": self.pressure, "inertia": self.inertia,
                 "inertia_gas": self.inertia_gas, "pressure_gas": self.pressure_gas,
-                "servo_periods": self.servo_periods, "gas_time": self.gas_time}
+                "servo_periods": self.servo_periods, "gas_time": self.gas_time, "coupled": bool(self.coupled)}
 
     @classmethod
     def from_dict(cls, spec):
         """Rebuild from :meth:`to_dict` output."""
         return cls(np.asarray(spec["stressed"], bool), spec["target"], spec["rate"],
                    **{k: float(spec[k]) for k in ("pressure", "inertia", "inertia_gas", "pressure_gas",
-                                                   "servo_periods", "gas_time")})
+                                                   "servo_periods", "gas_time")},
+                   coupled=bool(spec.get("coupled", False)))
 
 
 @njit(cache=True)
 def servo_rate(stress_sum, volume, bulk_sum, total_mass, d, stressed, target, rate, pressure, cap, gas,
-               servo_periods, edot):
+               servo_periods, coupled, edot):
     """Strain rate of the cell for the next step (module docstring), written to ``edot``.
 
     ``cap`` is the cap in force; in the gas phase (``gas`` True) the
@@ -162,10 +169,18 @@ def servo_rate(stress_sum, volume, bulk_sum, total_mass, d, stressed, target, ra
         bulk = bulk_sum / (d * d * volume)
         gain = pressure / (servo_periods * volume ** (1.0 / d) * np.sqrt(total_mass / volume * bulk))
     edot[:] = 0.0
+    mean, count = 0.0, 0
+    for a in range(d):
+        if stressed[a, a] == 1.0:
+            mean += target[a, a] - stress_sum[a, a] / volume
+            count += 1
+    mean /= max(count, 1)
     for a in range(d):
         for b in range(d):
             if stressed[a, b] == 1.0:
                 mismatch = target[a, b] - 0.5 * (stress_sum[a, b] + stress_sum[b, a]) / volume
+                if coupled and a == b:
+                    mismatch = mean
                 value = gain * mismatch / pressure if np.isfinite(gain) else np.sign(mismatch) * cap
             else:
                 value = rate[a, b]

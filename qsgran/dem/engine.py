@@ -133,7 +133,7 @@ class Simulation:
         stressed, target, rate = self.control.padded()
         cap, cap_gas = self.control.caps()
         scalars = (self.control.pressure, cap, cap_gas, self.control.pressure_gas, self.control.servo_periods,
-                   self.control.gas_time)
+                   self.control.gas_time, 1.0 if self.control.coupled else 0.0)
         out = np.array([0.0, 0.0, 0.0, self.dense, self.p_avg])
         done, rebuild = advance(grains, pairs, (a["H"], a["H_ref"], a["edot"], a["stress_sum"]),
                                 (stressed, target, rate, scalars), law_vector(self.law), a["body"], self.dt,
@@ -223,7 +223,12 @@ class Simulation:
                 f"kinetic {res.kinetic:.2e} against {self.criterion}){where}; raise the step budget")
         return report
 
-    def _progress(self, res, start, steps, wall):
+    def _progress(self, res, start, steps, wall, every=5.0):
+        """One line on stderr, at most every ``every`` seconds."""
+        now = time.perf_counter()
+        if now - getattr(self, "_printed", 0.0) < every:
+            return
+        self._printed = now
         done = self.step - start
         rate = done / max(time.perf_counter() - wall, 1e-9)
         left = (steps - done) / rate if rate > 0 else float("inf")

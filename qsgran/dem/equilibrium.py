@@ -4,7 +4,8 @@ A state is in equilibrium when, at once,
 
 * every grain's net force |F_i| < ``force`` <F_N> (mean normal force over contacts);
 * every grain's net torque |T_i| < ``torque`` <F_N> a (a = mean diameter);
-* every stress-controlled component |sigma_ab - sigma_ext,ab| < ``stress`` P;
+* every stress-controlled component |sigma_ab - sigma_ext,ab| < ``stress`` P (for
+  a coupled control, the mean of the controlled diagonal components);
 * the kinetic energy (translation and rotation) of the grains with at least two
   force-carrying contacts, divided by N, < ``kinetic`` P a^d. Grains with fewer
   contacts carry no force in a frictional packing (rattlers); with no dissipation
@@ -79,7 +80,11 @@ def residuals(force, torque, fn, kinetic, stress, control, diameter):
     if control is not None:
         pressure = control.pressure
         if np.any(control.stressed):
-            stress_res = float(np.max(np.abs(stress - control.target)[control.stressed])) / pressure
+            mismatch = stress - control.target
+            if control.coupled:  # the diagonal is controlled through its mean
+                diagonal = np.diag(control.stressed)
+                mismatch[np.diag_indices(d)] = np.where(diagonal, np.mean(np.diag(mismatch)[diagonal]), 0.0)
+            stress_res = float(np.max(np.abs(mismatch)[control.stressed])) / pressure
     return Residuals(force=float(np.sqrt(np.max(np.sum(force ** 2, axis=1)))) / scale,
                      torque=float(np.sqrt(np.max(np.sum(torque ** 2, axis=1)))) / (scale * diameter),
                      stress=stress_res, kinetic=kinetic / (n * pressure * diameter ** d), mean_fn=mean_fn)

@@ -66,7 +66,7 @@ def advance(grains, pairs, cell, control, p, body, dt, nsteps, skin, rmax, d, ou
     pairs : tuple (pi, pj, image, rprev, ft, ktp, fn, ft_total)
     cell : tuple (H, H_ref, edot, stress_sum); H and edot updated in place
     control : tuple (stressed, target, rate, scalars) with scalars =
-        (pressure, cap, cap_gas, pressure_gas, servo_periods, gas_time)
+        (pressure, cap, cap_gas, pressure_gas, servo_periods, gas_time, coupled)
     p : law vector; body : (N, 3) body force; dt : time step
     skin, rmax : list skin and largest radius (rebuild criterion)
     out : (5,) float array: n_contacts, kn_max, bulk_sum, then (in and out) the
@@ -85,7 +85,7 @@ def advance(grains, pairs, cell, control, p, body, dt, nsteps, skin, rmax, d, ou
     pi, pj, image, rprev, ft, ktp, fn, ft_total = pairs
     H, H_ref, edot, stress_sum = cell
     stressed, target, rate, scalars = control
-    pressure, cap, cap_gas, pressure_gas, servo_periods, gas_time = scalars
+    pressure, cap, cap_gas, pressure_gas, servo_periods, gas_time, coupled = scalars
     dense, p_avg = out[3], out[4]
     total_mass = mass.sum()
     H_ref_inv = np.linalg.inv(H_ref)
@@ -101,7 +101,7 @@ def advance(grains, pairs, cell, control, p, body, dt, nsteps, skin, rmax, d, ou
         if dense == 0.0 and p_avg >= pressure_gas * pressure:
             dense = 1.0
         servo_rate(stress_sum, volume, bulk_sum, total_mass, d, stressed, target, rate, pressure,
-                   cap if dense == 1.0 else cap_gas, dense == 0.0, servo_periods, edot)
+                   cap if dense == 1.0 else cap_gas, dense == 0.0, servo_periods, coupled == 1.0, edot)
         out[0], out[1], out[2], out[3], out[4] = nc, kn_max, bulk_sum, dense, p_avg
         strain = np.sqrt(np.sum((H @ H_ref_inv - np.eye(3)) ** 2))
         if 2.0 * worst + strain * (2.0 * rmax + skin) > skin:

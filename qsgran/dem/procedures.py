@@ -11,11 +11,15 @@ number capped (I <= 1e-4 once the grains touch) until equilibrium:
   then compress with mu = 0.3 (the seed's vibration procedure);
 * D: mu0 = mu = 0.3.
 
+Frictionless stages control the mean stress with a homothetic cell (a
+frictionless packing creeps under any deviatoric mismatch); frictional stages
+control each diagonal component. The gas-phase cap is max(1e-3, I).
+
 A procedure is a list of stages; checkpoints record the stage in progress
 (root attribute ``stage``; a finished stage is saved as the start of the next),
 so that :func:`prepare` resumes where it stopped and continues the same trajectory.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -135,7 +139,10 @@ def run_stage(sim, recipe, stage, steps, seed, checkpoint=None, checkpoint_every
         sim.control = CellControl.isotropic(1.0, sim.d, inertia=recipe.params.inertia)
         sim.dense, sim.p_avg = 0.0, 0.0
         return report
-    sim.law = recipe.params.contact_law(recipe.friction(which))
+    mu = recipe.friction(which)
+    sim.law = recipe.params.contact_law(mu)
+    sim.control = CellControl.isotropic(1.0, sim.d, inertia=recipe.params.inertia, coupled=mu == 0.0)
+    sim.control = replace(sim.control, **{"inertia_gas": max(sim.control.inertia_gas, recipe.params.inertia)})
     return sim.run(steps, until_equilibrium=True, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
                    progress=progress, attrs=attrs)
 
