@@ -120,26 +120,22 @@ def _postorder(node):
     yield node
 
 
-def _eliminate(M, nv, mode):
-    """Eliminate the first nv rows/cols of the dense front M.
+def _eliminate(MVV, MVB, MBB, mode):
+    """Eliminate the V block of a front held as its blocks (V V, V B, B B).
 
-    Symmetric modes read and write only the upper triangle (the fronts keep the
-    global elimination order, so the extend-add maps upper to upper); "lu" uses
-    the full matrix. Returns the update on the remaining block and the number of
-    negative pivots.
+    Symmetric modes read and write only upper triangles (the fronts keep the
+    global elimination order, so the extend-add maps upper to upper). Returns the
+    update on the B block and the number of negative pivots.
     """
-    MVV, MVB, MBB = M[:nv, :nv], M[:nv, nv:], M[nv:, nv:]
+    nv = MVV.shape[0]
     if nv == 0:
         return MBB, 0
-    if mode == "lu":
-        lu_piv = la.lu_factor(MVV, check_finite=False)
-        return MBB - M[nv:, :nv] @ la.lu_solve(lu_piv, MVB, check_finite=False), 0
     try:
-        R = la.cholesky(MVV, lower=False, check_finite=False)          # reads the upper triangle
-        W = la.solve_triangular(R, MVB, trans="T", lower=False, check_finite=False)
-        if W.shape[1] == 0:
+        R = la.cholesky(MVV, lower=False, check_finite=False, overwrite_a=True)   # reads the upper triangle
+        if MBB.shape[0] == 0:
             return MBB, 0
-        return dsyrk(-1.0, W, beta=1.0, c=np.asfortranarray(MBB), trans=1, lower=0), 0
+        W = la.solve_triangular(R, MVB, trans="T", lower=False, check_finite=False, overwrite_b=True)
+        return dsyrk(-1.0, W, beta=1.0, c=MBB, trans=1, lower=0, overwrite_c=1), 0
     except la.LinAlgError:
         if mode == "cholesky":
             raise SolverError("stiffness matrix: a block is not positive definite "
@@ -153,6 +149,14 @@ def _eliminate(M, nv, mode):
     Z = la.solve_banded((1, 1), ab, W, check_finite=False)   # A = lu D lu^T, W = lu^{-1} M_VB
     negatives = int(np.sum(_block_eigenvalues(dblock) < 0))
     return MBB - W.T @ Z, negatives
+
+
+def _eliminate_lu(M, nv):
+    """Non-symmetric front: M_BB - M_BV M_VV^{-1} M_VB by LU with partial pivoting."""
+    if nv == 0:
+        return M[nv:, nv:]
+    lu_piv = la.lu_factor(M[:nv, :nv], check_finite=False)
+    return M[nv:, nv:] - M[nv:, :nv] @ la.lu_solve(lu_piv, M[:nv, nv:], check_finite=False)
 
 
 def _block_eigenvalues(dblock):
@@ -213,18 +217,22 @@ def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_
         nv = len(vdofs)
         fdofs = np.concatenate([vdofs, grain_dofs[bgrains].ravel(), root])
         where[fdofs] = np.arange(len(fdofs))
-        M = np.zeros((len(fdofs), len(fdofs)))
-        M[:nv] = A[vdofs][:, fdofs].toarray()
+        rows = A[vdofs][:, fdofs].toarray()
+        children = [update.pop(id(child)) for child in node.children]
         if mode == "lu":
+            M = np.zeros((len(fdofs), len(fdofs)))
+            M[:nv] = rows
             M[nv:, :nv] = AT[vdofs][:, fdofs[nv:]].toarray().T
-        for child in node.children:
-            cdofs, U = update.pop(id(child))
-            at = where[cdofs]
-            if mode == "lu":
+            for cdofs, U in children:
+                at = where[cdofs]
                 M[np.ix_(at, at)] += U
-            else:
-                _extend_add_upper(M, at, U)
-        U, neg = _eliminate(M, nv, mode)
+            U, neg = _eliminate_lu(M, nv), 0
+        else:
+            MVV, MVB = np.ascontiguousarray(rows[:, :nv]), np.asfortranarray(rows[:, nv:])
+            MBB = np.zeros((len(fdofs) - nv,) * 2, order="F")
+            for cdofs, U in children:
+                _extend_add_upper(MVV, MVB, MBB, nv, where[cdofs], U)
+            U, neg = _eliminate(MVV, MVB, MBB, mode)
         negatives += neg
         where[fdofs] = -1
         boundary[id(node)] = bgrains
@@ -236,13 +244,19 @@ def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_
 
 
 @njit(cache=True)
-def _extend_add_upper(M, at, U):
-    """M[at[a], at[b]] += U[a, b] for a <= b (the upper triangle, order preserved)."""
+def _extend_add_upper(MVV, MVB, MBB, nv, at, U):
+    """Add the upper triangle of a child's update U at the front positions ``at`` (increasing)."""
     n = at.shape[0]
     for a in range(n):
-        row = at[a]
+        p = at[a]
         for b in range(a, n):
-            M[row, at[b]] += U[a, b]
+            q = at[b]
+            if q < nv:
+                MVV[p, q] += U[a, b]
+            elif p < nv:
+                MVB[p, q - nv] += U[a, b]
+            else:
+                MBB[p - nv, q - nv] += U[a, b]
 
 
 def dissection_plan(A, grain_dofs, coords, widths, leaf_size=64):
