@@ -106,3 +106,19 @@ def test_force_increments_balance_the_load_without_geometric_term(relaxed):
     scale = np.abs(r.forces.fn).max()
     assert np.abs(u).max() < 1e-8 * scale and np.abs(w).max() < 1e-8 * scale
     assert np.allclose(strain_rows / p.cell.volume, r.stress, atol=1e-8 * np.abs(r.stress).max())
+
+
+def test_nonsymmetric_condensation_with_the_dem_lever_arm(relaxed):
+    """lever='overlap' makes K non-symmetric: the LU fronts still give the dense Schur complement."""
+    p, c, f = relaxed
+    m = elastic_tensor(p, c, LAW, forces=f, frictional=True, lever="overlap")
+    kept = ~(m.rattlers[c.ij[:, 0]] | m.rattlers[c.ij[:, 1]])
+    K, dofs = stiffness_matrix(p, c.subset(kept), LAW, forces=f.subset(kept), frictional=True,
+                               rattlers=m.rattlers, lever="overlap")
+    Kd = K.toarray()
+    assert np.abs(Kd - Kd.T).max() > 1e-6 * np.abs(Kd).max()
+    inner, e = np.arange(dofs.strain.start), np.arange(dofs.strain.start, dofs.n_dof)
+    S = Kd[np.ix_(e, e)] - Kd[np.ix_(e, inner)] @ np.linalg.pinv(Kd[np.ix_(inner, inner)], rcond=1e-10) \
+        @ Kd[np.ix_(inner, e)]
+    sym = 0.5 * (S + S.T) / p.cell.volume
+    assert np.allclose(0.5 * (m.C + m.C.T), sym, rtol=1e-6, atol=1e-7 * np.abs(sym).max())
