@@ -71,6 +71,12 @@ class Cell:
         """H^{-1}, mapping Cartesian to fractional coordinates."""
         return np.linalg.inv(self.H)
 
+    @property
+    def orthogonal(self):
+        """Whether the cell vectors are mutually orthogonal (rounding then gives the nearest image)."""
+        gram = self.H.T @ self.H
+        return bool(np.allclose(gram - np.diag(np.diag(gram)), 0.0, atol=1e-14 * np.trace(gram)))
+
     def widths(self):
         """Perpendicular widths of the cell (distance between opposite faces).
 
@@ -109,12 +115,15 @@ class Cell:
 
         Notes
         -----
-        Rounding the fractional separation is exact only for orthogonal cells; in
-        a sheared cell the nearest image may be a neighbour of the rounded one, so
-        the 3^d neighbouring shifts are compared as well.
+        Rounding the fractional separation is exact for orthogonal cells; in a
+        sheared cell the nearest image may be a neighbour of the rounded one, so
+        the 3^d neighbouring shifts are compared as well (exact for shears up to
+        about one cell width).
         """
         dx = np.atleast_2d(np.asarray(dx, dtype=np.float64))
         m0 = -np.round(self.fractional(dx))
+        if self.orthogonal:
+            return dx + m0 @ self.H.T, m0.astype(np.int64)
         best_m = m0.copy()
         best_r2 = np.full(len(dx), np.inf)
         for offset in product((-1, 0, 1), repeat=self.d):

@@ -65,3 +65,13 @@ def test_strained_cell_is_compression_positive():
 def test_bad_cells(H):
     with pytest.raises(InputError):
         Cell(H)
+
+
+def test_orthogonal_cell_fast_path_matches_brute_force():
+    cell = Cell.box([3.0, 4.0, 5.0])
+    assert cell.orthogonal and not Cell(np.array([[3.0, 0.5], [0.0, 3.0]])).orthogonal
+    dx = np.random.default_rng(5).uniform(-11, 11, (500, 3))
+    r, image = cell.minimum_image(dx)
+    ref, _ = brute_force_image(cell, dx)
+    np.testing.assert_allclose(np.linalg.norm(r, axis=1), np.linalg.norm(ref, axis=1), atol=1e-12)
+    np.testing.assert_allclose(dx + image @ cell.H.T, r, atol=1e-12)
