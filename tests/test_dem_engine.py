@@ -143,3 +143,40 @@ def test_bad_inputs_of_the_engine():
         CellControl.lateral(1.0, 1.0, 3)  # an axial rate above the inertia cap
     with pytest.raises(InputError, match="criterion.force"):
         Criterion(force=0.0)
+
+
+@pytest.mark.slow
+def test_lateral_stress_with_imposed_axial_rate(equilibrium):
+    sim, _ = equilibrium
+    d = sim.d
+    H0 = sim.a["H"][:d, :d].copy()
+    rate = 1e-4
+    sim.control = CellControl.lateral(1.0, rate, d, inertia=1e-3)
+    sim.run(2000)
+    H = sim.a["H"][:d, :d]
+    # the axial length shrinks exactly at the imposed rate, H' = -e_dot H (compression positive)
+    assert H[d - 1, d - 1] == pytest.approx(H0[d - 1, d - 1] * (1 - rate * sim.dt) ** 2000, rel=1e-12)
+    assert sim.a["edot"][d - 1, d - 1] == rate
+    assert np.all(H[~np.eye(d, dtype=bool)] == 0.0)  # no shear of the cell
+    # lateral servo: the lateral stresses stay near P while the axial stress rises
+    sigma = sim.stress
+    assert np.all(np.abs(np.diag(sigma)[:-1] - 1.0) < 0.05) and sigma[d - 1, d - 1] > 1.0
+
+
+@pytest.mark.slow
+def test_oedometric_keeps_lateral_lengths(equilibrium):
+    sim, _ = equilibrium
+    d = sim.d
+    lateral = np.diag(sim.a["H"])[:d - 1].copy()
+    sim.control = CellControl.oedometric(1.5, d, inertia=1e-3)
+    sim.run(2000)
+    assert np.array_equal(np.diag(sim.a["H"])[:d - 1], lateral)
+    assert sim.a["edot"][d - 1, d - 1] > 0  # axial stress below 1.5 P: the servo compresses
+
+
+def test_coupled_control_moves_the_diagonal_together():
+    packing = granular_gas(60, 3, 0.55, seed=5)
+    sim = Simulation(packing, fast_params(3, mu=0.0).contact_law(), CellControl.isotropic(1.0, 3, coupled=True))
+    sim.run(3000)
+    diagonal = np.diag(sim.a["H"])
+    assert np.allclose(diagonal, diagonal[0], rtol=1e-13) and diagonal[0] < packing.cell.H[0, 0]

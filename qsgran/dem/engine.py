@@ -18,7 +18,7 @@ from ..errors import ConvergenceError, InputError
 from ..laws import from_dict as law_from_dict
 from ..packing import Packing
 from ..cell import Cell
-from .control import CellControl
+from .control import CellControl, servo_rate
 from .equilibrium import Criterion, residuals
 from .integrator import advance
 from .kernels import law_vector, pair_forces
@@ -63,8 +63,6 @@ class Simulation:
         d = packing.d
         self.d, self.law, self.skin, self.dt_fraction = d, law, float(skin), float(dt_fraction)
         self.control = CellControl.fixed(d) if control is None else control
-        if self.control.d != d:
-            raise InputError(f"control: built for d = {self.control.d}, the packing has d = {d}")
         self.criterion = Criterion() if criterion is None else criterion
         H = np.eye(3)
         H[:d, :d] = packing.cell.H
@@ -81,6 +79,24 @@ class Simulation:
         self.settle()
 
     # ----------------------------------------------------------------- set-up
+    @property
+    def control(self):
+        """The cell control; setting it recomputes the strain rate of the next step."""
+        return self._control
+
+    @control.setter
+    def control(self, value):
+        if not isinstance(value, CellControl) or value.d != self.d:
+            raise InputError(f"control: expected a CellControl for d = {self.d}")
+        self._control = value
+        if hasattr(self, "a"):
+            a = self.a
+            stressed, target, rate = value.padded()
+            cap, cap_gas = value.caps()
+            servo_rate(a["stress_sum"], float(np.linalg.det(a["H"])), self.bulk_sum, float(self._derived()[0].sum()),
+                       self.d, stressed, target, rate, value.pressure, cap if self.dense == 1.0 else cap_gas,
+                       self.dense == 0.0, value.servo_periods, value.coupled, a["edot"])
+
     def _time_step(self, mass, force_scale):
         """dt from the stiffest expected contact, K_N = (1/2)(3a*)^(1/3) E~^(2/3) F^(1/3) for Hertz (seed)."""
         if self.law.normal.name == "hertz":

@@ -1,0 +1,103 @@
+"""Assemble the seed's isotropic states A, B, C, D and compare with Agnolin & Roux (2007).
+
+For each state and seed, runs `qsgran.dem.procedures.prepare` (glass, P = 10 kPa,
+kappa ~ 39000, mu = 0.3, I <= 1e-4, monodisperse spheres) to equilibrium, then
+computes Phi, z*, x0, x2 with qsgran.analysis.connectivity. Resumable: each run
+keeps its checkpoint in --workdir; finished runs are read back, interrupted ones
+resumed. Prints one JSON object and writes bench/results/assembling.json with
+every run, the mean and spread per state, and the seed's values. It records only
+the runs that finished; missing ones are listed under "missing".
+
+Usage: python bench/assembling.py [--n 4000] [--seeds 0 1 2] [--states A B C D]
+"""
+import argparse
+import json
+import os
+import time
+
+import numpy as np
+
+from qsgran import io
+from qsgran.analysis import connectivity
+from qsgran.dem import Simulation
+from qsgran.dem.procedures import PROCEDURES, Recipe, prepare
+from qsgran.errors import ConvergenceError
+from qsgran.params import Material, Params
+
+SEED_TABLE = {"A": {"phi": 0.637, "z_star": 6.074, "x0": 1.3, "x2": 0.0},
+              "B": {"phi": 0.6271, "z_star": 5.80, "x0": 1.65, "x2": 1e-4},
+              "C": {"phi": 0.635, "z_star": 4.56, "x0": 13.3, "x2": 2.64},
+              "D": {"phi": 0.593, "z_star": 4.546, "x0": 11.1, "x2": 2.39}}
+
+
+def describe(sim):
+    """Phi, z*, x0 (%), x2 (%) and residuals of an equilibrated state."""
+    contacts, forces = sim.contacts_and_forces()
+    conn = connectivity(sim.packing, contacts, forces, frictional=True)
+    return {"phi": sim.solid_fraction, "z_star": float(conn.z_star), "x0": 100 * float(conn.x0),
+            "x2": 100 * float(conn.x2), "steps": sim.step, **sim.residuals().to_dict()}
+
+
+def one(state, seed, args):
+    """Prepare (or resume, or read back) one state; returns its row or None if unfinished."""
+    path = os.path.join(args.workdir, f"{state}_n{args.n}_seed{seed}.h5")
+    stages = len(PROCEDURES[state])
+    resume = None
+    if os.path.exists(path):
+        record = io.load(path)
+        if record.attrs.get("stage") == stages and record.attrs.get("equilibrium"):
+            return {"state": state, "seed": seed, "wall_time": record.attrs.get("bench_wall_time"),
+                    **describe(Simulation.from_record(record))}
+        resume = path
+    params = Params.from_material(Material(), 10e3, mu=0.3, inertia=args.inertia, d=3)
+    wall = time.perf_counter()
+    try:
+        sim, _ = prepare(Recipe(state, params), args.n, seed, args.steps, output=path,
+                         checkpoint_every=args.checkpoint_every, progress=True, resume=resume)
+    except ConvergenceError as exc:
+        print(f"{state} seed {seed}: {exc}")
+        return None
+    elapsed = time.perf_counter() - wall
+    sim.save(path, {**io.load(path).attrs, "bench_wall_time": elapsed})
+    return {"state": state, "seed": seed, "wall_time": elapsed, **describe(sim)}
+
+
+def summary(rows):
+    """Mean and standard deviation per state, beside the seed's values."""
+    out = {}
+    for state in sorted({r["state"] for r in rows}):
+        mine = [r for r in rows if r["state"] == state]
+        out[state] = {"runs": len(mine), "seed_values": SEED_TABLE[state],
+                      **{f"{k}_mean": float(np.mean([r[k] for r in mine])) for k in ("phi", "z_star", "x0", "x2")},
+                      **{f"{k}_std": float(np.std([r[k] for r in mine])) for k in ("phi", "z_star", "x0", "x2")}}
+    return out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--n", type=int, default=4000)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--states", nargs="+", default=list("ABCD"))
+    parser.add_argument("--inertia", type=float, default=1e-4)
+    parser.add_argument("--steps", type=int, default=20_000_000, help="budget of each compression stage")
+    parser.add_argument("--checkpoint-every", type=int, default=100_000)
+    parser.add_argument("--workdir", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "work"))
+    parser.add_argument("--output", default=None, help="results JSON (default bench/results/assembling.json)")
+    args = parser.parse_args()
+    os.makedirs(args.workdir, exist_ok=True)
+    rows, missing = [], []
+    for state in args.states:
+        for seed in args.seeds:
+            row = one(state, seed, args)
+            (rows.append(row) if row else missing.append({"state": state, "seed": seed}))
+    result = {"n": args.n, "inertia": args.inertia, "material": "glass E = 70 GPa, nu = 0.3", "pressure_pa": 10e3,
+              "mu": 0.3, "runs": rows, "missing": missing, "summary": summary(rows)}
+    out = args.output or os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", "assembling.json")
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    with open(out, "w") as f:
+        json.dump(result, f, indent=2)
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()

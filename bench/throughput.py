@@ -1,0 +1,65 @@
+"""DEM throughput on one core: contact-updates per second for a dense Hertz-Mindlin sphere packing.
+
+A gas of N monodisperse spheres (glass at 10 kPa, kappa ~ 39000) is compressed
+quickly (I <= 1e-3, frictionless) until the pressure reaches 0.9 P, then the
+friction is set to mu = 0.3 and ``--steps`` steps are timed under the isotropic
+stress control. Prints one JSON object and writes bench/results/throughput.json.
+
+Usage: python bench/throughput.py [--n 4000] [--steps 2000] [--seed 0]
+"""
+import argparse
+import json
+import os
+import platform
+import time
+
+import numba
+import numpy as np
+
+from qsgran.dem import CellControl
+from qsgran.dem.procedures import Recipe, initial_simulation
+from qsgran.params import Material, Params
+
+
+def dense_packing(n, seed):
+    """A jammed, compressed packing (not at equilibrium) made fast."""
+    params = Params.from_material(Material(), 10e3, mu=0.0, inertia=1e-3, d=3)
+    sim = initial_simulation(Recipe("A", params), n, seed)
+    sim.control = CellControl.isotropic(1.0, 3, inertia=1e-3, inertia_gas=1e-2)
+    while sim.pressure < 0.9:
+        sim.run(5000)
+    return sim
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--n", type=int, default=4000)
+    parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    numba.set_num_threads(1)
+    wall = time.perf_counter()
+    sim = dense_packing(args.n, args.seed)
+    build = time.perf_counter() - wall
+    sim.law = sim.law.with_friction(0.3)
+    sim.run(200)  # warm-up (compiled code is cached)
+    report = sim.run(args.steps)
+    t = report["wall_time"]
+    result = {"n": args.n, "steps": report["steps"], "wall_time": t, "steps_per_second": report["steps"] / t,
+              "contact_updates_per_second": report["contact_updates"] / t,
+              "pair_updates_per_second": report["pair_updates"] / t,
+              "listed_pairs": len(sim.a["pi"]), "contacts": sim.n_contacts, "phi": sim.solid_fraction,
+              "z_geometric": 2 * sim.n_contacts / args.n, "pressure": sim.pressure, "law": sim.law.name,
+              "mu": sim.law.mu, "kappa": round(float(sim.law.normal.e_tilde ** (2 / 3)), 1),
+              "packing_build_time": build, "threads": 1, "numba": numba.__version__, "numpy": np.__version__,
+              "machine": platform.processor() or platform.machine(), "load_average_1min": os.getloadavg()[0],
+              "note": "one core; the machine is shared, so the load average at the end of the run is recorded"}
+    out = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", "throughput.json")
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    with open(out, "w") as f:
+        json.dump(result, f, indent=2)
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
