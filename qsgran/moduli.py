@@ -8,7 +8,10 @@ positive),
     V C = K_ee - K_eu K_uu^{-1} K_ue,
 
 the stiffness left after the grains relax (non-affine). K_ee / V alone is the
-affine estimate. The grain block carries the global translations (and possibly
+affine estimate. C is the Hessian of the energy in the strain parameters; the
+Cauchy (Love-Weber) stress measured by DEM strain probes has the tangent
+d sigma = sym(C de) + (1/V) sum_c f_c (x) dr_c + sigma tr(de), which differs by
+O(P/B) (tests/test_moduli_dem.py checks both against the DEM). The grain block carries the global translations (and possibly
 floppy modes): it is regularised by eps I with eps = 1e-10 max diag K_uu, exact in
 the limit because K_ue is orthogonal to the null vectors of K_uu whenever K is
 positive semi-definite; the strain directions along which C vanishes (macroscopic
@@ -32,10 +35,10 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from .contacts import Forces
-from .errors import InputError, SolverError
+from .errors import InputError
 from .network.counts import find_rattlers, grain_dof_table
 from .network.elimination import schur_complement
-from .network.rigidity import VOIGT, contact_forces
+from .network.rigidity import contact_forces, rigidity_matrix, tangent_frame
 from .network.stiffness import contact_stiffness, elastic_forces, stiffness_matrix
 
 REGULARISATION = 1e-10
@@ -292,7 +295,6 @@ def response(packing, contacts, law, forces=None, strain=None, stress=None, fric
 
 def _force_increments(packing, contacts, c, keep, law, q, dofs, frictional, sliding, f):
     """Elastic contact force increments k G q on the full contact list."""
-    from .network.rigidity import rigidity_matrix
     G, gdofs = rigidity_matrix(packing, c, frictional=frictional, cell=True,
                                rattlers=~np.isin(np.arange(packing.n), dofs.grains))
     kn, kt = contact_stiffness(packing, c, law)
@@ -302,7 +304,6 @@ def _force_increments(packing, contacts, c, keep, law, q, dofs, frictional, slid
     if frictional:
         df[:, 1:] = kt[:, None] * delta[:, 1:]
         if sliding is not None and np.any(sliding):
-            from .network.rigidity import tangent_frame
             norm = np.linalg.norm(f.ft, axis=1)
             s = np.where((sliding & (norm > 0))[:, None], f.ft / np.where(norm > 0, norm, 1.0)[:, None], 0.0)
             s_t = np.einsum("cta,ca->ct", tangent_frame(c.normal), s)

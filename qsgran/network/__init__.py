@@ -13,6 +13,7 @@ rigidity_matrix(packing, contacts, frictional=True, cell=True, rattlers=None)
 force_vector(contacts, forces, dofs) -> f with G^T f = (external force,
     torque / R, V sigma_Voigt).
 contact_forces(f, contacts, dofs) -> Forces, the inverse map.
+sliding_rows(G, dofs, contacts, forces, sliding) -> G with one row per sliding contact.
 count(packing, contacts, forces=None, frictional=True, cell=True, remove_rattlers=True,
     tol=1e-8, method="auto", vectors=False) -> Counts (rank, h, k, trivial modes,
     gap, isostatic, self-stress states and mechanisms for small systems).
@@ -21,12 +22,13 @@ stiffness_matrix(packing, contacts, law, forces=None, frictional=True, cell=True
     geometric terms, equal to the finite-difference Jacobian of the DEM's forces.
 Network(packing, contacts, forces=None, law=None, frictional=True)
     thin facade binding these inputs: .rigidity(), .load(), .counts(), .stiffness().
-The elastic tensor and load increments are in :mod:`qsgran.moduli`.
+The elastic tensor and load increments are in :mod:`qsgran.moduli`; the nested-dissection
+block elimination (Schur complements, Sylvester inertia) is :mod:`qsgran.network.elimination`.
 """
 from .counts import Counts, count, find_rattlers
 from .facade import Network
 from .stiffness import contact_stiffness, elastic_forces, stiffness_matrix
-from .rigidity import DofMap, VOIGT, contact_forces, force_vector, rigidity_matrix, tangent_frame
+from .rigidity import DofMap, VOIGT, contact_forces, force_vector, rigidity_matrix, sliding_rows, tangent_frame
 
 __all__ = ["Network", "Counts", "count", "find_rattlers", "contact_stiffness", "elastic_forces", "stiffness_matrix",
-           "DofMap", "VOIGT", "contact_forces", "force_vector", "rigidity_matrix", "tangent_frame"]
+           "DofMap", "VOIGT", "contact_forces", "force_vector", "rigidity_matrix", "sliding_rows", "tangent_frame"]
