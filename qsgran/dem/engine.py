@@ -156,6 +156,8 @@ class Simulation:
                                 nsteps, self.skin, a["radii"].max(), self.d, out)
         self.step += done
         self.time += done * self.dt
+        if done == 0:
+            return 0, False
         self.n_contacts, self.kn_max, self.bulk_sum, self.dense, self.p_avg = int(out[0]), *out[1:]
         return done, rebuild
 
@@ -198,6 +200,7 @@ class Simulation:
         steps = int(steps)
         if steps < 0:
             raise InputError(f"steps: must be >= 0, got {steps}")
+        self._advance(0)  # loads the compiled kernels before the clock starts
         start, wall, pair_updates, contact_updates = self.step, time.perf_counter(), 0, 0
         next_check = check_every - self.step % check_every  # checks at multiples of check_every
         next_save = self.step + checkpoint_every if checkpoint_every else None

@@ -37,11 +37,12 @@ def _positions(s, H, s_ref, x):
 
 
 @njit(cache=True)
-def _kick(v, w, force, torque, body, mass, moment, half_dt):
+def _kick(v, w, force, torque, body, inv_mass, inv_moment, half_dt):
     for i in range(v.shape[0]):
+        km, ki = half_dt * inv_mass[i], half_dt * inv_moment[i]
         for a in range(3):
-            v[i, a] += half_dt * (force[i, a] + body[i, a]) / mass[i]
-            w[i, a] += half_dt * torque[i, a] / moment[i]
+            v[i, a] += km * (force[i, a] + body[i, a])
+            w[i, a] += ki * torque[i, a]
 
 
 @njit(cache=True)
@@ -88,14 +89,15 @@ def advance(grains, pairs, cell, control, p, body, dt, nsteps, skin, rmax, d, ou
     pressure, cap, cap_gas, pressure_gas, servo_periods, gas_time, coupled = scalars
     dense, p_avg = out[3], out[4]
     total_mass = mass.sum()
+    inv_mass, inv_moment = 1.0 / mass, 1.0 / moment
     H_ref_inv = np.linalg.inv(H_ref)
     for step in range(nsteps):
-        _kick(v, w, force, torque, body, mass, moment, 0.5 * dt)
+        _kick(v, w, force, torque, body, inv_mass, inv_moment, 0.5 * dt)
         H[:, :] = _drift(s, v, w, H, edot, dt, rot)
         worst = _positions(s, H, s_ref, x)
         nc, kn_max, bulk_sum = pair_forces(x, H, radii, mass, pi, pj, image, rprev, ft, ktp, rot, dt, p,
                                            force, torque, fn, ft_total, stress_sum)
-        _kick(v, w, force, torque, body, mass, moment, 0.5 * dt)
+        _kick(v, w, force, torque, body, inv_mass, inv_moment, 0.5 * dt)
         volume = np.linalg.det(H)
         p_avg += (np.trace(stress_sum) / (d * volume) - p_avg) * min(1.0, dt / gas_time)
         if dense == 0.0 and p_avg >= pressure_gas * pressure:

@@ -125,16 +125,18 @@ def pair_forces(x, H, radii, mass, pi, pj, image, rprev, ft, ktp, rot, dt, p,
         r2 = x[j, 2] - x[i, 2] + H[2, 0] * image[c, 0] + H[2, 1] * image[c, 1] + H[2, 2] * image[c, 2]
         d0, d1, d2 = r0 - rprev[c, 0], r1 - rprev[c, 1], r2 - rprev[c, 2]
         rprev[c, 0], rprev[c, 1], rprev[c, 2] = r0, r1, r2
-        dist = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+        dist2 = r0 * r0 + r1 * r1 + r2 * r2
         ri, rj = radii[i], radii[j]
-        h = ri + rj - dist
         fn_out[c] = 0.0
         ft_out[c, 0], ft_out[c, 1], ft_out[c, 2] = 0.0, 0.0, 0.0
-        if h <= 0.0:
+        if dist2 >= (ri + rj) * (ri + rj):
             ft[c, 0], ft[c, 1], ft[c, 2] = 0.0, 0.0, 0.0
             ktp[c] = 0.0
             continue
-        n0, n1, n2 = r0 / dist, r1 / dist, r2 / dist
+        dist = np.sqrt(dist2)
+        h = ri + rj - dist
+        inv = 1.0 / dist
+        n0, n1, n2 = r0 * inv, r1 * inv, r2 * inv
         fne, kn = normal_law(h, 4.0 * ri * rj / (ri + rj), p)
         kt = p[TANGENTIAL_K] * kn if p[TANGENTIAL_KIND] == 1.0 else p[TANGENTIAL_K]
         mstar = mass[i] * mass[j] / (mass[i] + mass[j])
@@ -145,7 +147,9 @@ def pair_forces(x, H, radii, mass, pi, pj, image, rprev, ft, ktp, rot, dt, p,
         u0, u1, u2 = -d0 + w1 * n2 - w2 * n1, -d1 + w2 * n0 - w0 * n2, -d2 + w0 * n1 - w1 * n0
         un = u0 * n0 + u1 * n1 + u2 * n2
         u0, u1, u2 = u0 - un * n0, u1 - un * n1, u2 - un * n2
-        fn = fne + 2.0 * p[ZETA] * np.sqrt(mstar * kn) * un / dt
+        fn = fne
+        if p[ZETA] > 0.0:
+            fn += 2.0 * p[ZETA] * np.sqrt(mstar * kn) * un / dt
         if fn < 0.0:
             fn = 0.0
         pivot = 0.5 * ((rot[i, 0] + rot[j, 0]) * n0 + (rot[i, 1] + rot[j, 1]) * n1 + (rot[i, 2] + rot[j, 2]) * n2)
@@ -155,13 +159,15 @@ def pair_forces(x, H, radii, mass, pi, pj, image, rprev, ft, ktp, rot, dt, p,
             t0, t1, t2 = t0 * shrink, t1 * shrink, t2 * shrink
         t0, t1, t2 = t0 + kt * u0, t1 + kt * u1, t2 + kt * u2
         limit = p[MU] * (fn if p[ON_TOTAL] == 1.0 else fne)
-        tn = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
-        if tn > limit:
-            t0, t1, t2 = t0 * (limit / tn), t1 * (limit / tn), t2 * (limit / tn)
+        tn2 = t0 * t0 + t1 * t1 + t2 * t2
+        if tn2 > limit * limit:
+            scale = limit / np.sqrt(tn2)
+            t0, t1, t2 = t0 * scale, t1 * scale, t2 * scale
         ft[c, 0], ft[c, 1], ft[c, 2] = t0, t1, t2
         ktp[c] = kt
-        alpha_t = 2.0 * p[ZETA_T] * np.sqrt(mstar * kt) / dt
-        t0, t1, t2 = t0 + alpha_t * u0, t1 + alpha_t * u1, t2 + alpha_t * u2
+        if p[ZETA_T] > 0.0:
+            alpha_t = 2.0 * p[ZETA_T] * np.sqrt(mstar * kt) / dt
+            t0, t1, t2 = t0 + alpha_t * u0, t1 + alpha_t * u1, t2 + alpha_t * u2
         f0, f1, f2 = fn * n0 + t0, fn * n1 + t1, fn * n2 + t2
         fn_out[c] = fn
         ft_out[c, 0], ft_out[c, 1], ft_out[c, 2] = t0, t1, t2
