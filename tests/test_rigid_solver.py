@@ -172,3 +172,20 @@ def test_cone_projection_is_the_nearest_point():
     r = scaled(f[3:6]) - scaled(p[1])
     assert r @ scaled(p[1]) == pytest.approx(0.0, abs=1e-12)
     assert r[0] <= -np.linalg.norm(r[1:]) + 1e-12               # r in the polar cone
+
+
+@pytest.mark.parametrize("method", ["direct", "cvxpy"])
+def test_zero_load_gives_exactly_zero_forces(method):
+    problem = block(3, 0.3, 0.0, press=0.0)
+    for objective in ("feasibility", "min-norm"):
+        s = solve(problem, objective, method=method)
+        assert np.all(s.f == 0) and s.objective == 0.0
+
+
+@pytest.mark.parametrize("method", ["direct", "cvxpy"])
+def test_load_factor_zero_when_the_direction_only_pulls(method):
+    """Block on a floor, no pressing force, pushed sideways: lambda* = 0 with zero forces."""
+    problem = block(2, 0.3, 0.0, press=0.0)
+    s = load_factor(problem, [1.0, 0.0], method=method)
+    assert s.load_factor == pytest.approx(0.0, abs=1e-8)
+    assert np.abs(s.f).max() <= 1e-8

@@ -4,6 +4,8 @@ import numpy as np
 from ..errors import InputError
 from .cvx import solve_cvxpy
 from .direct import solve_direct
+from .objectives import check_kind
+from .solution import RigidSolution
 
 METHODS = {"direct": solve_direct, "cvxpy": solve_cvxpy}
 
@@ -48,7 +50,17 @@ def solve(problem, objective="min-norm", *, method="direct", **kwargs):
     """
     if method not in METHODS:
         raise InputError(f"method: expected 'direct' or 'cvxpy', got {method!r}")
+    if objective in ("feasibility", "min-norm", "energy") and not np.any(problem.load):
+        return _unloaded(problem, objective, method, kwargs)
     return METHODS[method](problem, objective, **kwargs)
+
+
+def _unloaded(problem, objective, method, kwargs):
+    """Zero load: f = 0 is admissible and minimises every norm (exactly, with no solver round-off)."""
+    check_kind(objective, kwargs.get("stiffness"), None, None)
+    f = np.zeros(problem.rigidity.shape[0])
+    return RigidSolution("optimal", objective, 0.0, f, problem.rows_per_contact, 0.0, 0.0, 0.0, 0, method,
+                         dofs=problem.dofs)
 
 
 def force_range(problem, functional, *, method="direct", **kwargs):

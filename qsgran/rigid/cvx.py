@@ -51,7 +51,8 @@ def solve_cvxpy(problem, objective="min-norm", *, stiffness=None, functional=Non
     f = project_to_cones(problem, red.full_forces(x.value))
     lam_value = float(lam.value) if extra else None
     load = problem.load if lam is None else problem.load + lam_value * np.asarray(direction, dtype=float)
-    res, cone_violation = checked(problem, f, load, tol)
+    reference = 0.0 if lam is None else max(np.abs(problem.load).max(), np.abs(direction).max())
+    res, cone_violation = checked(problem, f, load, tol, reference)
     mech = None
     if extra:
         mech = red.full_mechanism(np.asarray(equilibrium.dual_value))

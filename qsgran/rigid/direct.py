@@ -74,7 +74,8 @@ def solve_direct(problem, objective="min-norm", *, stiffness=None, functional=No
     f = project_to_cones(problem, red.full_forces(x[:n]))
     lam = float(x[n]) if extra else None
     load = problem.load if lam is None else problem.load + lam * np.asarray(direction, dtype=float)
-    res, cone = checked(problem, f, load, tol)
+    reference = 0.0 if lam is None else max(np.abs(problem.load).max(), np.abs(direction).max())
+    res, cone = checked(problem, f, load, tol, reference)
     mech = None
     if extra:
         mech = red.full_mechanism(-np.asarray(sol.z)[:m_eq])

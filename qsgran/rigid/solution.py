@@ -94,7 +94,7 @@ class RigidSolution:
         return out
 
 
-def residuals(problem, f, load):
+def residuals(problem, f, load, reference=0.0):
     """Relative equilibrium residual and cone violation of forces f (module docstring).
 
     Parameters
@@ -102,6 +102,9 @@ def residuals(problem, f, load):
     problem : AdmissibleSet
     f : ndarray, shape (c N_c,)
     load : ndarray, shape (N_f,)
+    reference : float
+        A further load magnitude in the denominator (the size of F_0 and F_1 for a
+        load factor, whose optimal load F_0 + lambda* F_1 may vanish).
 
     Returns
     -------
@@ -109,7 +112,7 @@ def residuals(problem, f, load):
     """
     G = problem.rigidity
     terms = np.abs(G).T @ np.abs(f)
-    scale = max(np.abs(load).max(initial=0.0), terms.max(initial=0.0))
+    scale = max(np.abs(load).max(initial=0.0), terms.max(initial=0.0), reference)
     res = np.abs(G.T @ f - load).max(initial=0.0) / scale if scale > 0 else 0.0
     c = problem.rows_per_contact
     fn = f[::c]
@@ -151,11 +154,11 @@ def project_to_cones(problem, f):
     return out.ravel()
 
 
-def checked(problem, f, load, tol=TOL):
+def checked(problem, f, load, tol=TOL, reference=0.0):
     """Residuals of f, raising SolverError if either exceeds ``tol``."""
     if not np.all(np.isfinite(f)):
         raise SolverError("solver returned non-finite forces")
-    res, cone = residuals(problem, f, load)
+    res, cone = residuals(problem, f, load, reference)
     if res > tol or cone > tol:
         raise SolverError(f"solver returned forces outside the admissible set: equilibrium residual {res:.2e}, "
                           f"cone violation {cone:.2e} (relative, limit {tol:g}); tighten the solver tolerances")
