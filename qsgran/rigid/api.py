@@ -2,10 +2,17 @@
 import numpy as np
 
 from ..errors import InputError
-from .cvx import solve_cvxpy
 from .direct import solve_direct
 from .objectives import check_kind
 from .solution import RigidSolution
+
+
+def solve_cvxpy(problem, objective, **kwargs):
+    """The cvxpy formulation (:mod:`qsgran.rigid.cvx`), imported on first use: cvxpy takes seconds to import."""
+    from .cvx import solve_cvxpy as solve
+
+    return solve(problem, objective, **kwargs)
+
 
 METHODS = {"direct": solve_direct, "cvxpy": solve_cvxpy}
 
