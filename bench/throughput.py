@@ -3,7 +3,8 @@
 A gas of N monodisperse spheres (glass at 10 kPa, kappa ~ 39000) is compressed
 quickly (I <= 1e-3, frictionless) until the pressure reaches 0.9 P, then the
 friction is set to mu = 0.3 and ``--steps`` steps are timed under the isotropic
-stress control. Prints one JSON object and writes bench/results/throughput.json.
+stress control. The dense packing is cached in bench/work/. Prints one JSON object
+and writes bench/results/throughput.json.
 
 Usage: python bench/throughput.py [--n 4000] [--steps 2000] [--seed 0]
 """
@@ -11,12 +12,14 @@ import argparse
 import json
 import os
 import platform
+import sys
 import time
 
 import numba
 import numpy as np
 
-from qsgran.dem import CellControl
+from qsgran import io
+from qsgran.dem import CellControl, Simulation
 from qsgran.dem.procedures import Recipe, initial_simulation
 from qsgran.params import Material, Params
 
@@ -28,6 +31,7 @@ def dense_packing(n, seed):
     sim.control = CellControl.isotropic(1.0, 3, inertia=1e-3, inertia_gas=1e-2)
     while sim.pressure < 0.9:
         sim.run(5000)
+        print(f"building: step {sim.step}, Phi {sim.solid_fraction:.4f}, P {sim.pressure:.4f}", file=sys.stderr)
     return sim
 
 
@@ -39,7 +43,13 @@ def main():
     args = parser.parse_args()
     numba.set_num_threads(1)
     wall = time.perf_counter()
-    sim = dense_packing(args.n, args.seed)
+    cache = os.path.join(os.path.dirname(os.path.abspath(__file__)), "work", f"throughput_n{args.n}_seed{args.seed}.h5")
+    if os.path.exists(cache):
+        sim = Simulation.from_record(io.load(cache))
+    else:
+        sim = dense_packing(args.n, args.seed)
+        os.makedirs(os.path.dirname(cache), exist_ok=True)
+        sim.save(cache)
     build = time.perf_counter() - wall
     sim.law = sim.law.with_friction(0.3)
     sim.run(200)  # warm-up (compiled code is cached)

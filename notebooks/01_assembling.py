@@ -37,8 +37,8 @@ from qsgran.dem.procedures import Recipe, prepare  # noqa: E402
 from qsgran.params import Material, Params  # noqa: E402
 
 SMALL = os.environ.get("QSGRAN_NOTEBOOK_SMALL") == "1"
-N = 64 if SMALL else 1000
-BUDGET = 400_000 if SMALL else 5_000_000
+N = 100 if SMALL else 1000
+BUDGET = 1_000_000 if SMALL else 5_000_000
 INERTIAS = [1e-3, 3e-4] if SMALL else [1e-3, 3e-4, 1e-4, 3e-5]
 
 

@@ -118,6 +118,7 @@ def pair_forces(x, H, radii, mass, pi, pj, image, rprev, ft, ktp, rot, dt, p,
     torque[:] = 0.0
     stress[:] = 0.0
     n_contacts, kn_max, bulk_sum = 0, 0.0, 0.0
+    s00, s01, s02, s10, s11, s12, s20, s21, s22 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     for c in range(pi.shape[0]):
         i, j = pi[c], pj[c]
         r0 = x[j, 0] - x[i, 0] + H[0, 0] * image[c, 0] + H[0, 1] * image[c, 1] + H[0, 2] * image[c, 2]
@@ -184,17 +185,20 @@ def pair_forces(x, H, radii, mass, pi, pj, image, rprev, ft, ktp, rot, dt, p,
         torque[j, 0] -= rj * q0
         torque[j, 1] -= rj * q1
         torque[j, 2] -= rj * q2
-        stress[0, 0] += f0 * r0
-        stress[0, 1] += f0 * r1
-        stress[0, 2] += f0 * r2
-        stress[1, 0] += f1 * r0
-        stress[1, 1] += f1 * r1
-        stress[1, 2] += f1 * r2
-        stress[2, 0] += f2 * r0
-        stress[2, 1] += f2 * r1
-        stress[2, 2] += f2 * r2
+        s00 += f0 * r0
+        s01 += f0 * r1
+        s02 += f0 * r2
+        s10 += f1 * r0
+        s11 += f1 * r1
+        s12 += f1 * r2
+        s20 += f2 * r0
+        s21 += f2 * r1
+        s22 += f2 * r2
         n_contacts += 1
         if kn > kn_max:
             kn_max = kn
-        bulk_sum += kn * dist * dist
+        bulk_sum += kn * dist2
+    stress[0, 0], stress[0, 1], stress[0, 2] = s00, s01, s02
+    stress[1, 0], stress[1, 1], stress[1, 2] = s10, s11, s12
+    stress[2, 0], stress[2, 1], stress[2, 2] = s20, s21, s22
     return n_contacts, kn_max, bulk_sum
