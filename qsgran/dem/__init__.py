@@ -21,7 +21,15 @@ frozen at a reference state (elastic tangential forces ``ft_ref``, K_T
 without damping: perturbing the positions, the cell and the rotations about the
 reference and differencing ``force``/``torque`` gives the stiffness matrix with
 frozen springs (sign: f is the force on j by i; ``force`` is the net force on
-each grain, so K = -d(force)/du).
+each grain, so K = -d(force)/du). The tangential relative displacement uses the
+lever arms l = R - h/2 (contact point in the middle of the overlap, so a rigid
+rotation loads no spring); the torques use R (shared/methods.md 5.1 step 7).
+
+Equilibrium (:class:`Criterion`, thresholds stored as ``equilibrium.*``
+attributes with every saved state, measured values as ``residual.*``): every
+grain's |F| < 1e-4 <F_N>, |T| < 1e-4 <F_N> a, every stress-controlled component
+within 1e-4 P of its target (the mean of the diagonal for a ``coupled``
+control), kinetic energy of the grains with >= 2 contacts < 1e-8 P a^d per grain.
 
 Checkpoint layout (``/dem`` group of a qsgran file, arrays padded to 3 components)
 -------------------------------------------------------------------------------
