@@ -1,4 +1,4 @@
-"""The ``qsgran`` command.
+"""qsgran: periodic DEM, packing analysis and contact-network solver for model granular materials.
 
 Subcommands live in :mod:`qsgran.commands`, one module each, defining ``NAME``,
 ``HELP``, ``add_arguments(parser)``, ``run(args) -> dict`` and
