@@ -53,7 +53,9 @@ def main():
     build = time.perf_counter() - wall
     sim.law = sim.law.with_friction(0.3)
     sim.run(200)  # warm-up (compiled code is cached)
+    cpu = time.process_time()
     report = sim.run(args.steps)
+    cpu = time.process_time() - cpu
     t = report["wall_time"]
     result = {"n": args.n, "steps": report["steps"], "wall_time": t, "steps_per_second": report["steps"] / t,
               "contact_updates_per_second": report["contact_updates"] / t,
@@ -61,6 +63,7 @@ def main():
               "listed_pairs": len(sim.a["pi"]), "contacts": sim.n_contacts, "phi": sim.solid_fraction,
               "z_geometric": 2 * sim.n_contacts / args.n, "pressure": sim.pressure, "law": sim.law.name,
               "mu": sim.law.mu, "kappa": round(float(sim.law.normal.e_tilde ** (2 / 3)), 1),
+              "cpu_time": cpu, "contact_updates_per_cpu_second": report["contact_updates"] / cpu,
               "packing_build_time": build, "threads": 1, "numba": numba.__version__, "numpy": np.__version__,
               "machine": platform.processor() or platform.machine(), "load_average_1min": os.getloadavg()[0],
               "note": "one core; the machine is shared, so the load average at the end of the run is recorded"}
