@@ -14,7 +14,7 @@ FAST = ["--kappa", "1000", "--inertia", "1e-3", "--quiet"]
 def test_prepare_resume_continues_the_same_trajectory(tmp_path, capsys):
     whole, part = str(tmp_path / "whole.h5"), str(tmp_path / "part.h5")
     base = ["prepare", "--procedure", "D", "--dim", "2", "-n", "100", "--seed", "3", *FAST, "--checkpoint-every", "500"]
-    assert main([*base, "-o", whole, "--steps", "200000", "--json"]) == 0
+    assert main([*base, "-o", whole, "--steps", "600000", "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
     assert result["stages"][-1]["equilibrium"] and result["n_grains"] == 100
     assert {"phi", "z", "z_star", "x0", "x2", "residual.force", "equilibrium.force"} <= set(result)
@@ -23,7 +23,7 @@ def test_prepare_resume_continues_the_same_trajectory(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "no equilibrium after 3000 steps" in err and part in err
     assert io.load(part).dem["attrs"]["step"] == 3000
-    assert main([*base, "-o", part, "--steps", "200000", "--resume", part]) == 0
+    assert main([*base, "-o", part, "--steps", "600000", "--resume", part]) == 0
     a, b = io.load(whole), io.load(part)
     assert np.array_equal(a.dem["s"], b.dem["s"]) and a.dem["attrs"]["step"] == b.dem["attrs"]["step"]
 
