@@ -49,6 +49,8 @@ def one(state, seed, args):
             return {"state": state, "seed": seed, "wall_time": record.attrs.get("bench_wall_time"),
                     **describe(Simulation.from_record(record))}
         resume = path
+    if args.collect:
+        return None
     params = Params.from_material(Material(), 10e3, mu=0.3, inertia=args.inertia, d=3)
     wall = time.perf_counter()
     try:
@@ -83,6 +85,7 @@ def main():
     parser.add_argument("--checkpoint-every", type=int, default=100_000)
     parser.add_argument("--workdir", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "work"))
     parser.add_argument("--output", default=None, help="results JSON (default bench/results/assembling.json)")
+    parser.add_argument("--collect", action="store_true", help="only read back finished runs, run nothing")
     args = parser.parse_args()
     os.makedirs(args.workdir, exist_ok=True)
     rows, missing = [], []
