@@ -22,7 +22,7 @@
 # agitated, recompressed with friction; D: compressed with mu = 0.3) and sets them beside the
 # seed's table (Agnolin & Roux, PRE 76, 061302, 2007).
 #
-# The small mode (`QSGRAN_NOTEBOOK_SMALL=1`, used by the tests) prepares 64 soft grains
+# The small mode (`QSGRAN_NOTEBOOK_SMALL=1`, used by the tests) prepares 100 soft grains
 # (kappa = 2000) with I <= 1e-3 in under a minute: its numbers are not comparable with the seed's
 # (N = 4000, kappa = 39000, I <= 1e-4), but the checks below hold in both modes. The full mode
 # (N = 1000, glass beads at 10 kPa, I <= 1e-4) takes hours.
@@ -39,7 +39,7 @@ from qsgran.analysis import (connectivity, fabric, force_distribution, gap_coord
 from qsgran.dem.procedures import Recipe, prepare
 
 SMALL = os.environ.get("QSGRAN_NOTEBOOK_SMALL") == "1"
-N = 64 if SMALL else 1000
+N = 100 if SMALL else 1000
 BUDGET = 400_000 if SMALL else 20_000_000
 MU = 0.3
 
@@ -78,7 +78,7 @@ for procedure, r in rows.items():
 # %% [markdown]
 # q is the difference of the extreme principal stresses. The cell controls the diagonal
 # components only, so q here measures the off-diagonal (shear) stresses that a small
-# orthorhombic packing can hold in equilibrium: large at N = 64, expected to fall as 1/sqrt(N).
+# orthorhombic packing can hold in equilibrium: large at N = 100, expected to fall as 1/sqrt(N).
 #
 # Checks (both modes): the contact stress equals the controlled pressure P = 1 within the DEM's
 # equilibrium tolerance (1e-4 P on each diagonal component); the seed's relations between
