@@ -18,24 +18,27 @@ import time
 import numpy as np
 
 from qsgran import io
-from qsgran.analysis import connectivity
+from qsgran.analysis import connectivity, force_statistics
 from qsgran.dem import Simulation
 from qsgran.dem.procedures import PROCEDURES, Recipe, prepare
 from qsgran.errors import ConvergenceError
 from qsgran.params import Material, Params
 
-SEED_TABLE = {"A": {"phi": 0.637, "z_star": 6.074, "x0": 1.3, "x2": 0.0},
-              "B": {"phi": 0.6271, "z_star": 5.80, "x0": 1.65, "x2": 1e-4},
-              "C": {"phi": 0.635, "z_star": 4.56, "x0": 13.3, "x2": 2.64},
-              "D": {"phi": 0.593, "z_star": 4.546, "x0": 11.1, "x2": 2.39}}
+SEED_TABLE = {"A": {"phi": 0.637, "z_star": 6.074, "x0": 1.3, "x2": 0.0, "Z2": 1.53, "M1": 0.0, "M2": 0.0},
+              "B": {"phi": 0.6271, "z_star": 5.80, "x0": 1.65, "x2": 1e-4, "Z2": 1.52, "M1": 0.016, "M2": 0.018},
+              "C": {"phi": 0.635, "z_star": 4.56, "x0": 13.3, "x2": 2.64, "Z2": 1.65, "M1": 0.135, "M2": 0.181},
+              "D": {"phi": 0.593, "z_star": 4.546, "x0": 11.1, "x2": 2.39, "Z2": 1.58, "M1": 0.160, "M2": 0.217}}
+COLUMNS = ("phi", "z_star", "x0", "x2", "Z2", "M1", "M2")
 
 
 def describe(sim):
-    """Phi, z*, x0 (%), x2 (%) and residuals of an equilibrated state."""
+    """Phi, z*, x0 (%), x2 (%), Z(2), M1, M2 and residuals of an equilibrated state."""
     contacts, forces = sim.contacts_and_forces()
     conn = connectivity(sim.packing, contacts, forces, frictional=True)
+    stats = force_statistics(forces, mask=conn.carrying, alphas=(2.0,))
     return {"phi": sim.solid_fraction, "z_star": float(conn.z_star), "x0": 100 * float(conn.x0),
-            "x2": 100 * float(conn.x2), "steps": sim.step, **sim.residuals().to_dict()}
+            "x2": 100 * float(conn.x2), "Z2": stats.Z[2.0], "M1": stats.M1, "M2": stats.M2, "steps": sim.step,
+            **sim.residuals().to_dict()}
 
 
 def one(state, seed, args):
@@ -70,8 +73,8 @@ def summary(rows):
     for state in sorted({r["state"] for r in rows}):
         mine = [r for r in rows if r["state"] == state]
         out[state] = {"runs": len(mine), "seed_values": SEED_TABLE[state],
-                      **{f"{k}_mean": float(np.mean([r[k] for r in mine])) for k in ("phi", "z_star", "x0", "x2")},
-                      **{f"{k}_std": float(np.std([r[k] for r in mine])) for k in ("phi", "z_star", "x0", "x2")}}
+                      **{f"{k}_mean": float(np.mean([r[k] for r in mine])) for k in COLUMNS},
+                      **{f"{k}_std": float(np.std([r[k] for r in mine])) for k in COLUMNS}}
     return out
 
 

@@ -1,0 +1,25 @@
+"""``qsgran demo``: a state-A packing, analysed, counted, condensed and solved in the rigid limit."""
+import json
+
+import pytest
+
+from qsgran.cli import main
+
+
+@pytest.mark.slow
+def test_demo_runs_every_solver(capsys):
+    assert main(["demo", "-n", "80", "--quiet", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    table = out["table"]
+    # the state meets the equilibrium criterion it reports
+    for key in ("force", "torque", "stress", "kinetic"):
+        assert table[f"residual.{key}"] < table[f"equilibrium.{key}"]
+    assert 0.55 < out["analyze"]["phi"] < 0.66          # a dense random packing of spheres
+    counts = out["rigidity"]
+    # Maxwell-Calladine: h - k_total = c N_c - N_f, with k_total = k + the 3 global translations here
+    assert counts["h"] - counts["k"] - sum(counts["trivial"].values()) == 3 * counts["n_contacts"] - counts["n_dof"]
+    moduli = out["moduli"]
+    # relaxation only lowers the energy, and under isotropic strain the affine bulk modulus is the contact
+    # sum of eq. (5) whatever the fabric (e.r is along n), minus the (negative) prestress term
+    assert 0 < moduli["bulk"] <= moduli["bulk_voigt"] * (1 + 1e-9)
+    assert out["rigid"]["status"] == "optimal" and out["rigid"]["max_equilibrium_residual"] <= 1e-9
