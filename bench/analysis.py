@@ -14,7 +14,6 @@ as a subprocess (interpreter start-up and imports included), (3) the same with
 Usage: python bench/analysis.py [--n 4000]
 """
 import argparse
-import json
 import os
 import subprocess
 import sys
@@ -25,6 +24,7 @@ import numpy as np
 
 from qsgran import Forces, find_contacts, granular_gas, io
 from qsgran.analysis import summarize
+import report  # bench/report.py, beside this script
 
 LAW = {"normal": "hertz", "normal.e_tilde": 39000.0 ** 1.5, "tangential": "mindlin", "tangential.nu": 0.3,
        "mu": 0.3}
@@ -66,10 +66,7 @@ def main():
     out = {"n_grains": args.n, "n_contacts": len(c), "z": result["z"], "load_and_summarize_s": in_process,
            "command_s": command, "command_with_plots_s": with_plots, "cpu_count": os.cpu_count(),
            "load_average_1min": os.getloadavg()[0]}
-    os.makedirs(os.path.join(os.path.dirname(__file__), "results"), exist_ok=True)
-    with open(os.path.join(os.path.dirname(__file__), "results", "analysis.json"), "w") as handle:
-        json.dump(out, handle, indent=2)
-    print(json.dumps(out))
+    report.write(out, "analysis")
 
 
 if __name__ == "__main__":

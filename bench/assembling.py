@@ -11,7 +11,6 @@ the runs that finished; missing ones are listed under "missing".
 Usage: python bench/assembling.py [--n 4000] [--seeds 0 1 2] [--states A B C D]
 """
 import argparse
-import json
 import os
 import time
 
@@ -23,6 +22,7 @@ from qsgran.dem import Simulation
 from qsgran.dem.procedures import PROCEDURES, Recipe, prepare
 from qsgran.errors import ConvergenceError
 from qsgran.params import Material, Params
+import report  # bench/report.py, beside this script
 
 SEED_TABLE = {"A": {"phi": 0.637, "z_star": 6.074, "x0": 1.3, "x2": 0.0, "Z2": 1.53, "M1": 0.0, "M2": 0.0},
               "B": {"phi": 0.6271, "z_star": 5.80, "x0": 1.65, "x2": 1e-4, "Z2": 1.52, "M1": 0.016, "M2": 0.018},
@@ -98,11 +98,7 @@ def main():
             (rows.append(row) if row else missing.append({"state": state, "seed": seed}))
     result = {"n": args.n, "inertia": args.inertia, "material": "glass E = 70 GPa, nu = 0.3", "pressure_pa": 10e3,
               "mu": 0.3, "runs": rows, "missing": missing, "summary": summary(rows)}
-    out = args.output or os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", "assembling.json")
-    os.makedirs(os.path.dirname(out), exist_ok=True)
-    with open(out, "w") as f:
-        json.dump(result, f, indent=2)
-    print(json.dumps(result))
+    report.write(result, "assembling", path=args.output)
 
 
 if __name__ == "__main__":

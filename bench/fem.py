@@ -5,8 +5,6 @@ Targets (issue 3): Hertz to 1 % in at most 5 s; a Cattaneo-Mindlin loading curve
 factorisation, condensation and solves). Prints JSON and writes
 bench/results/fem.json. Run: ``python bench/fem.py``.
 """
-import json
-import os
 import time
 
 import numpy as np
@@ -15,6 +13,7 @@ from contact_fem import analytic
 from contact_fem.hertz import fit_pressure, hertz_contact, pressure_l2_error, solve_normal, surface_pressure
 from contact_fem.mindlin import drive_force, no_slip_stiffness, stick_radius_estimate
 from contact_fem.model import BodyModel
+import report  # bench/report.py, beside this script
 
 E, RADIUS, H, MU = 7e10, 1e-3, 1e-6, 0.5
 
@@ -61,12 +60,7 @@ def main():
     results = {"hertz": [bench_hertz(0.3, n_b) for n_b in (5, 10, 20)],
                "mindlin": [bench_mindlin(0.3, 10), bench_mindlin(0.3, 20), bench_mindlin(0.45, 10)],
                "targets": {"hertz": "1 % in <= 5 s", "mindlin": "8 levels to 2 % in <= 30 s"}}
-    text = json.dumps(results, indent=1)
-    print(text)
-    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", "fem.json")
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    with open(path, "w") as handle:
-        handle.write(text + "\n")
+    report.write(results, "fem")
 
 
 if __name__ == "__main__":

@@ -19,7 +19,6 @@ elimination ~10x slower (N = 1000: 15 s with 2 threads under load, 1.2 s with on
 Usage: python bench/network.py [--n 4000] [--seed 0] [--packing FILE] [--save FILE]
 """
 import argparse
-import json
 import os
 import resource
 import time
@@ -32,6 +31,7 @@ from scipy.optimize import minimize  # noqa: E402
 from qsgran import Forces, Packing, find_contacts, from_name, granular_gas, io  # noqa: E402
 from qsgran.moduli import elastic_tensor  # noqa: E402
 from qsgran.network import count  # noqa: E402
+import report  # noqa: E402  (bench/report.py, beside this script)
 
 
 class OverlapEnergy:
@@ -126,11 +126,7 @@ def main():
         "peak_rss_gb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6,
         "cpu_count": os.cpu_count(),
     }
-    text = json.dumps(result, indent=2)
-    print(text)
-    out = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", "network.json")
-    with open(out, "w") as f:
-        f.write(text + "\n")
+    report.write(result, "network")
 
 
 if __name__ == "__main__":

@@ -30,6 +30,7 @@ from qsgran import Cell, Forces, Packing, find_contacts, granular_gas, io
 from qsgran.packing import draw_diameters
 from qsgran.errors import SolverError
 from qsgran.rigid import admissible_set, load_factor, load_vector, solve
+import report  # bench/report.py, beside this script
 
 
 def relaxed_packing(n, phi=0.68, seed=1):
@@ -120,15 +121,12 @@ def main():
     out["force_unknowns"], out["equilibrium_rows"] = problem.rigidity.shape
     p = np.trace(sigma) / 3
     direction = load_vector(problem.dofs, packing, stress=np.diag([p, -p / 2, -p / 2]))
-    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", "rigid.json")
-    os.makedirs(os.path.dirname(path), exist_ok=True)
     for method in args.methods.split(","):
         run = {"direct_solve_method": method, **timed(problem, direction, method, args.time_limit)}
         out["runs"].append(run)
         out["load_average_1min"] = os.getloadavg()[0]
-        with open(path, "w") as f:       # after each method, so that a long run can be stopped
-            json.dump(out, f, indent=1)
-    print(json.dumps(out, indent=1))
+        report.write(out, "rigid", echo=False)      # after each method, so that a long run can be stopped
+    print(json.dumps(out))
 
 
 if __name__ == "__main__":

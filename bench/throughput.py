@@ -9,7 +9,6 @@ and writes bench/results/throughput.json.
 Usage: python bench/throughput.py [--n 4000] [--steps 2000] [--seed 0]
 """
 import argparse
-import json
 import os
 import platform
 import sys
@@ -22,6 +21,7 @@ from qsgran import io
 from qsgran.dem import CellControl, Simulation
 from qsgran.dem.procedures import Recipe, initial_simulation
 from qsgran.params import Material, Params
+import report  # bench/report.py, beside this script
 
 
 def dense_packing(n, seed):
@@ -54,24 +54,20 @@ def main():
     sim.law = sim.law.with_friction(0.3)
     sim.run(200)  # warm-up (compiled code is cached)
     cpu = time.process_time()
-    report = sim.run(args.steps)
+    run = sim.run(args.steps)
     cpu = time.process_time() - cpu
-    t = report["wall_time"]
-    result = {"n": args.n, "steps": report["steps"], "wall_time": t, "steps_per_second": report["steps"] / t,
-              "contact_updates_per_second": report["contact_updates"] / t,
-              "pair_updates_per_second": report["pair_updates"] / t,
+    t = run["wall_time"]
+    result = {"n": args.n, "steps": run["steps"], "wall_time": t, "steps_per_second": run["steps"] / t,
+              "contact_updates_per_second": run["contact_updates"] / t,
+              "pair_updates_per_second": run["pair_updates"] / t,
               "listed_pairs": len(sim.a["pi"]), "contacts": sim.n_contacts, "phi": sim.solid_fraction,
               "z_geometric": 2 * sim.n_contacts / args.n, "pressure": sim.pressure, "law": sim.law.name,
               "mu": sim.law.mu, "kappa": round(float(sim.law.normal.e_tilde ** (2 / 3)), 1),
-              "cpu_time": cpu, "contact_updates_per_cpu_second": report["contact_updates"] / cpu,
+              "cpu_time": cpu, "contact_updates_per_cpu_second": run["contact_updates"] / cpu,
               "packing_build_time": build, "threads": 1, "numba": numba.__version__, "numpy": np.__version__,
               "machine": platform.processor() or platform.machine(), "load_average_1min": os.getloadavg()[0],
               "note": "one core; the machine is shared, so the load average at the end of the run is recorded"}
-    out = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", "throughput.json")
-    os.makedirs(os.path.dirname(out), exist_ok=True)
-    with open(out, "w") as f:
-        json.dump(result, f, indent=2)
-    print(json.dumps(result))
+    report.write(result, "throughput")
 
 
 if __name__ == "__main__":

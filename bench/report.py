@@ -1,0 +1,16 @@
+"""Where a bench puts its figures: one JSON object in bench/results/<name>.json, also printed on stdout."""
+import json
+import os
+
+RESULTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results")
+
+
+def write(result, name, path=None, echo=True):
+    """Write ``result`` as indented JSON to ``path`` (default bench/results/<name>.json); print it on one line."""
+    path = path or os.path.join(RESULTS, f"{name}.json")
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, "w") as handle:
+        json.dump(result, handle, indent=2)
+        handle.write("\n")
+    if echo:
+        print(json.dumps(result), flush=True)
