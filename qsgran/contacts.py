@@ -158,7 +158,5 @@ def find_contacts(packing, gap=0.0):
     pairs = cKDTree(s, boxsize=1.0).query_pairs(radius, output_type="ndarray")
     contacts = contacts_from_pairs(packing, pairs)
     keep = contacts.overlap > -gap
-    if gap == 0.0:
-        keep = contacts.overlap > 0.0
     order = np.lexsort((contacts.ij[keep, 1], contacts.ij[keep, 0]))
     return contacts.subset(np.flatnonzero(keep)[order])
