@@ -18,13 +18,22 @@ and tests compare them with :func:`update_tangential`):
    seed's choice; or the total normal force);
 6. tangential viscous force -alpha_T V_T added after the projection.
 
+Cohesive laws (optional parts :class:`Adhesion` and :class:`RollingResistance`;
+Gilabert, Roux & Castellanos, PRE 75, 011303, 2007; the seed's "model cohesive
+powders"): the contact is created at h > 0 and holds while h >= 0; the normal
+force is N = N_e(h) - F0 plus the viscous part, never below -F0
+(:func:`adhesive_normal_force`); the Coulomb disk of step 5 is bounded by the
+elastic part, |F_T| <= mu N_e, so a contact at N = 0 (N_e = F0) still resists
+sliding; the elastic rolling torque is incremented by -k_r times the relative
+rolling rotation and capped at |Gamma| <= mu_r N_e (:func:`update_rolling`).
+
 References
 ----------
 J.-N. Roux, lecture notes "Generation, compression, quasistatic deformation of
 model granular materials" (shared/seed); I. Agnolin & J.-N. Roux, PRE 76, 061302
 (2007); K. L. Johnson, Contact Mechanics (CUP, 1985), sections 4.2 and 7.2.
 """
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 
@@ -181,6 +190,45 @@ class ViscousDamping:
         return float(np.exp(-np.pi * self.zeta / np.sqrt(1.0 - self.zeta ** 2)))
 
 
+@dataclass(frozen=True)
+class Adhesion:
+    """Adhesion with maximum tensile force F0: N = N_e(h) - F0 (elastic part N_e).
+
+    Parameters
+    ----------
+    f0 : float
+        F0 >= 0, the pull-off force (reduced units: force of a unit-diameter
+        grain scale). A pair at zero deflection pulls with -F0; pulled harder it
+        separates (Gilabert, Roux & Castellanos, PRE 75, 011303, 2007).
+    """
+
+    f0: float
+
+    def __post_init__(self):
+        positive(self.f0, "f0 (adhesion F0, the maximum tensile force)", allow_zero=True)
+
+
+@dataclass(frozen=True)
+class RollingResistance:
+    """Elastic-plastic rolling torque: stiffness k_r, limit |Gamma| <= mu_r N_e.
+
+    Parameters
+    ----------
+    mu_r : float
+        Rolling-resistance length mu_r >= 0 (of the order of the distance between
+        asperities, the seed).
+    kr : float
+        Rolling stiffness k_r >= 0, torque per radian of relative rolling rotation.
+    """
+
+    mu_r: float
+    kr: float
+
+    def __post_init__(self):
+        positive(self.mu_r, "mu_r (rolling-resistance length)", allow_zero=True)
+        positive(self.kr, "kr (rolling stiffness)", allow_zero=True)
+
+
 NORMAL = {"linear": LinearNormal, "hertz": HertzNormal}
 TANGENTIAL = {"linear": LinearTangential, "mindlin": MindlinTangential}
 
@@ -198,6 +246,10 @@ class ContactLaw:
     rescale : bool
         Rescale the elastic F_T by K_T(new)/K_T(old) when K_T decreases
         (default on, the seed's energy fix).
+    adhesion : Adhesion, optional
+        Maximum tensile force F0 (none: cohesionless, N >= 0).
+    rolling : RollingResistance, optional
+        Rolling stiffness and limit (none: grains roll freely).
     """
 
     normal: object
@@ -205,12 +257,19 @@ class ContactLaw:
     friction: Coulomb = field(default_factory=lambda: Coulomb(0.0))
     damping: ViscousDamping = field(default_factory=ViscousDamping)
     rescale: bool = True
+    adhesion: Adhesion | None = None
+    rolling: RollingResistance | None = None
 
     def __post_init__(self):
         if type(self.normal) not in NORMAL.values():
             raise InputError(f"normal: expected one of {sorted(NORMAL)}, got {self.normal!r}")
         if type(self.tangential) not in TANGENTIAL.values():
             raise InputError(f"tangential: expected one of {sorted(TANGENTIAL)}, got {self.tangential!r}")
+        if self.adhesion is not None and not isinstance(self.adhesion, Adhesion):
+            raise InputError(f"adhesion: expected qsgran.laws.Adhesion(f0) or None, got {self.adhesion!r}")
+        if self.rolling is not None and not isinstance(self.rolling, RollingResistance):
+            raise InputError(f"rolling: expected qsgran.laws.RollingResistance(mu_r, kr) or None, "
+                             f"got {self.rolling!r}")
 
     @property
     def name(self):
@@ -229,8 +288,7 @@ class ContactLaw:
 
     def with_friction(self, mu):
         """The same law with another friction coefficient."""
-        return ContactLaw(self.normal, self.tangential, Coulomb(mu, self.friction.on),
-                          self.damping, self.rescale)
+        return replace(self, friction=Coulomb(mu, self.friction.on))
 
     def to_dict(self):
         """Plain dict (names and parameters) for storage in HDF5 attributes."""
@@ -239,7 +297,10 @@ class ContactLaw:
                 **{f"tangential.{k}": v for k, v in asdict(self.tangential).items()},
                 "mu": float(self.friction.mu), "coulomb_on": self.friction.on,
                 "zeta": float(self.damping.zeta), "zeta_t": float(self.damping.zeta_t),
-                "rescale": bool(self.rescale)}
+                "rescale": bool(self.rescale),
+                **({} if self.adhesion is None else {"adhesion.f0": float(self.adhesion.f0)}),
+                **({} if self.rolling is None else {"rolling.mu_r": float(self.rolling.mu_r),
+                                                    "rolling.kr": float(self.rolling.kr)})}
 
 
 def from_dict(spec):
@@ -248,9 +309,12 @@ def from_dict(spec):
         normal = NORMAL[spec["normal"]](**{k[7:]: float(v) for k, v in spec.items() if k.startswith("normal.")})
         tangential = TANGENTIAL[spec["tangential"]](
             **{k[11:]: float(v) for k, v in spec.items() if k.startswith("tangential.")})
+        adhesion = Adhesion(float(spec["adhesion.f0"])) if "adhesion.f0" in spec else None
+        rolling = (RollingResistance(float(spec["rolling.mu_r"]), float(spec["rolling.kr"]))
+                   if "rolling.mu_r" in spec else None)
         return ContactLaw(normal, tangential, Coulomb(float(spec["mu"]), str(spec.get("coulomb_on", "elastic"))),
                           ViscousDamping(float(spec.get("zeta", 0.0)), float(spec.get("zeta_t", 0.0))),
-                          bool(spec.get("rescale", True)))
+                          bool(spec.get("rescale", True)), adhesion, rolling)
     except (KeyError, TypeError) as exc:
         raise InputError(f"law: incomplete or unknown law description ({exc})") from None
 
@@ -326,6 +390,100 @@ def update_tangential(ft, dut, kt_old, kt_new, fn_elastic, mu, rescale=True):
     sliding = norm > limit
     scale = np.where(sliding, limit / np.where(norm > 0, norm, 1.0), 1.0)
     return trial * expand(scale), sliding
+
+
+def adhesive_contact(h, touching):
+    """Whether a pair is in contact with an adhesive law: h > 0, or h >= 0 if it was touching.
+
+    Parameters
+    ----------
+    h : array_like
+        Normal deflection (overlap), positive in contact.
+    touching : array_like of bool
+        The pair was in contact at the previous step.
+    """
+    h = np.asarray(h, dtype=np.float64)
+    return (h > 0.0) | (np.asarray(touching, dtype=bool) & (h >= 0.0))
+
+
+def adhesive_normal_force(fn_elastic, f0, fn_viscous=0.0):
+    """Normal force with adhesion, N = max(N_e - F0 + N_v, -F0).
+
+    The elastic part N_e = F_N^e(h) >= 0 is shifted by the pull-off force F0
+    (Gilabert, Roux & Castellanos, PRE 75, 011303, 2007, eq. (1)); with the
+    viscous part N_v the total never pulls harder than -F0. The Coulomb and
+    rolling limits use N_e, not N.
+
+    Parameters
+    ----------
+    fn_elastic : array_like
+        Elastic normal force N_e >= 0 of contacts in contact.
+    f0 : float
+        F0 >= 0.
+    fn_viscous : array_like
+        Viscous normal force 2 zeta sqrt(m* K_N) V_N (approach positive).
+
+    Returns
+    -------
+    ndarray
+        N, repulsive positive.
+
+    Examples
+    --------
+    >>> float(adhesive_normal_force(0.0, 1.0)), float(adhesive_normal_force(3.0, 1.0))
+    (-1.0, 2.0)
+    """
+    f0 = positive(f0, "f0 (adhesion F0)", allow_zero=True)
+    total = np.asarray(fn_elastic, dtype=np.float64) - f0 + np.asarray(fn_viscous, dtype=np.float64)
+    return np.maximum(total, -f0)
+
+
+def update_rolling(torque, rolling, kr, fn_elastic, mu_r, normal=None):
+    """One incremental step of the elastic rolling torque Gamma_r.
+
+    Gamma_r <- Gamma_r - k_r (dtheta_i - dtheta_j)_T, then projected onto
+    |Gamma_r| <= mu_r N_e (Gilabert, Roux & Castellanos, PRE 75, 011303, 2007);
+    _T is the part perpendicular to the normal n (3D; a 2D rotation is
+    perpendicular to the plane and so always a rolling one). The torque acts as
+    +Gamma_r on i and -Gamma_r on j.
+
+    Parameters
+    ----------
+    torque : ndarray, shape (M,) in 2D or (M, 3) in 3D
+        Elastic rolling torque before the step (already rotated objectively).
+    rolling : ndarray, same shape
+        Rotation increments dtheta_i - dtheta_j of the step.
+    kr : float
+        Rolling stiffness, >= 0.
+    fn_elastic : ndarray, shape (M,)
+        Elastic normal force N_e.
+    mu_r : float
+        Rolling-resistance length, >= 0.
+    normal : ndarray, shape (M, 3), optional
+        Unit normals (required in 3D).
+
+    Returns
+    -------
+    torque_new : ndarray
+    rolling_limit : ndarray of bool, shape (M,)
+        Whether the cap was active (the contact rolls plastically).
+    """
+    kr = positive(kr, "kr (rolling stiffness)", allow_zero=True)
+    mu_r = positive(mu_r, "mu_r (rolling-resistance length)", allow_zero=True)
+    torque = np.asarray(torque, dtype=np.float64)
+    rolling = np.asarray(rolling, dtype=np.float64)
+    vec = torque.ndim == 2
+    if vec:
+        if normal is None:
+            raise InputError("normal: the 3D rolling step needs the contact normals to project on the tangent plane")
+        n = np.asarray(normal, dtype=np.float64)
+        rolling = rolling - np.einsum("ij,ij->i", rolling, n)[:, None] * n
+    trial = torque - kr * rolling
+    norm = np.linalg.norm(trial, axis=1) if vec else np.abs(trial)
+    limit = mu_r * np.maximum(np.asarray(fn_elastic, dtype=np.float64), 0.0)
+    capped = norm > limit
+    scale = np.where(capped, limit / np.where(norm > 0, norm, 1.0), 1.0)
+    return trial * (scale[:, None] if vec else scale), capped
 
 
 def drive_path(law, h, ut, a_star=1.0):
