@@ -1,0 +1,363 @@
+"""Model cohesive powders: reduced pressure, aggregation then compression, consolidation curve.
+
+The seed's third family of assembling processes (J.-N. Roux, lecture notes,
+"model cohesive powders"; F. A. Gilabert, J.-N. Roux & A. Castellanos, PRE 75,
+011303, 2007): grains with adhesion F0 and rolling resistance mu_r
+(:class:`qsgran.laws.Adhesion`, :class:`qsgran.laws.RollingResistance`) either
+
+1. ``"direct"``: start as a granular gas of isolated grains and are compressed
+   directly to the reduced pressure P*, or
+2. ``"aggregation"``: first aggregate (ballistic cluster-cluster aggregation of
+   rigid sticky grains, :mod:`qsgran.aggregation`, until one cluster remains),
+   then are compressed to P*,
+
+and the pressure then rises step by step along a list of P* values, each step
+to equilibrium (the consolidation curve Phi(P*)).
+
+Units: the mean diameter a = 1, the mass of a unit-diameter grain m = 1 and the
+pull-off force F0 = 1, so that the time unit is T0 = sqrt(m a^2 / F0) = 1 and the
+pressure is P = P* F0 / a^(d-1) = P*. Behaviour is ruled by
+
+    P* = a^(d-1) P / F0           (:func:`reduced_pressure`):
+
+cohesion dominates for P* << 1 (loose states), pressure for P* >> 1.
+"""
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .aggregation import aggregate_gas, fractal_dimension, unwrap
+from .analysis.loops import force_indeterminacy, loop_count
+from .checks import as_array, dimension, positive
+from .dem import CellControl, Criterion, Simulation
+from .errors import ConvergenceError, InputError
+from .laws import Adhesion, ContactLaw, Coulomb, HertzNormal, MindlinTangential, RollingResistance, ViscousDamping
+from .packing import Packing, draw_diameters, granular_gas, unit_ball_volume
+
+PROCEDURES = ("direct", "aggregation")
+
+
+def reduced_pressure(pressure, f0, d, a=1.0):
+    """P* = a^(d-1) P / F0 (the seed; Gilabert, Roux & Castellanos 2007, 2D: P* = P a / F0)."""
+    return positive(pressure, "pressure", allow_zero=True) * positive(a, "a") ** (dimension(d) - 1) / positive(
+        f0, "f0 (adhesion F0)")
+
+
+def pressure_of(p_star, f0, d, a=1.0):
+    """Pressure P = P* F0 / a^(d-1) of a reduced pressure P*."""
+    return positive(p_star, "p_star (P*)") * positive(f0, "f0 (adhesion F0)") / positive(a, "a") ** (dimension(d) - 1)
+
+
+def time_unit(f0, mass=1.0, a=1.0):
+    """T0 = sqrt(m a^2 / F0), the time scale of the adhesive forces (the seed)."""
+    return float(np.sqrt(positive(mass, "mass") * positive(a, "a") ** 2 / positive(f0, "f0 (adhesion F0)")))
+
+
+def pull_off_deflection(law, a_star=1.0):
+    """Deflection h_0 at which N_e(h_0) = F0, i.e. N = 0: the rest state of an adhesive contact.
+
+    Hertz: h_0 = (3 F0 / (E~ sqrt(a*)))^(2/3); linear: h_0 = F0 / K_N.
+    """
+    f0 = law.adhesion.f0 if law.adhesion is not None else 0.0
+    if law.normal.name == "hertz":
+        return float((3.0 * f0 / (law.normal.e_tilde * np.sqrt(a_star))) ** (2.0 / 3.0))
+    return f0 / law.normal.kn
+
+
+def cohesive_law(e_tilde=1e5, nu=0.3, mu=0.3, mu_r=0.01, kr=None, zeta=0.7, f0=1.0):
+    """Hertz-Mindlin law with adhesion and rolling resistance, in units a = m = F0 = 1.
+
+    Parameters
+    ----------
+    e_tilde : float
+        E~ in units F0 / a^2; the default 1e5 gives h_0 ~ 1e-3 a at N_e = F0
+        (nearly rigid grains, :func:`pull_off_deflection`).
+    nu, mu : float
+        Poisson's ratio (K_T / K_N) and friction coefficient.
+    mu_r : float
+        Rolling-resistance length (in a); 0 for none.
+    kr : float, optional
+        Rolling stiffness (torque per radian); default K_N(h_0) a^2 / 4, so
+        that rolling and normal vibrations have similar frequencies.
+    zeta : float
+        Normal damping ratio (zeta_t = zeta).
+    f0 : float
+        Pull-off force F0 (1 in the units of this module).
+
+    Returns
+    -------
+    ContactLaw
+    """
+    normal = HertzNormal(e_tilde)
+    law = ContactLaw(normal, MindlinTangential(nu), Coulomb(mu), ViscousDamping(zeta, zeta), True, Adhesion(f0))
+    if kr is None:
+        kr = 0.25 * float(normal.stiffness(pull_off_deflection(law), 1.0))
+    return replace(law, rolling=RollingResistance(mu_r, kr))
+
+
+@dataclass(frozen=True)
+class CohesiveState:
+    """One equilibrated (or budget-limited) state of the consolidation curve.
+
+    Attributes
+    ----------
+    p_star : float
+        Reduced pressure P* imposed.
+    solid_fraction : float
+        Phi.
+    coordination : float
+        z = 2 N_c / N over every contact (tensile ones included).
+    loops : int
+        Independent loops of the contact network (:func:`qsgran.analysis.loops.loop_count`).
+    indeterminacy : int or None
+        Degree of force indeterminacy with rolling resistance (None if not computed).
+    steps : int
+        DEM steps of this stage.
+    equilibrium : bool
+        The equilibrium criterion was met.
+    residuals : dict
+        The scaled residuals (``residual.*``).
+    """
+
+    p_star: float
+    solid_fraction: float
+    coordination: float
+    loops: int
+    indeterminacy: int | None
+    steps: int
+    equilibrium: bool
+    residuals: dict
+
+    def to_dict(self):
+        """Plain dict for JSON output."""
+        return {"p_star": self.p_star, "solid_fraction": self.solid_fraction, "coordination": self.coordination,
+                "loops": self.loops, "indeterminacy": self.indeterminacy, "steps": self.steps,
+                "equilibrium": self.equilibrium, **self.residuals}
+
+
+def _diameters(n, seed, polydispersity):
+    """Uniform diameters of mean 1 and ratio a_max / a_min."""
+    diameters = draw_diameters(int(n), np.random.default_rng(seed), polydispersity)
+    return diameters / diameters.mean()
+
+
+def aggregated_start(n, d, law, phi0=0.1, seed=0, polydispersity=1.4):
+    """Ballistic aggregate of N grains with every contact set at the rest deflection h_0.
+
+    The rigid aggregate (:func:`qsgran.aggregation.aggregate_gas`) touches at h = 0,
+    where an adhesive contact is not yet created (h > 0 creates it). Shrinking
+    positions and cell affinely by lambda = 1 - h_0 / max(R_i + R_j) gives every
+    contact an overlap between h_0 (R_i + R_j) / max(R_i + R_j) and h_0, so that the DEM
+    starts near N = 0 on every contact.
+
+    Returns
+    -------
+    aggregate : qsgran.aggregation.Aggregate
+        The rigid aggregate (for its fractal dimension).
+    packing : Packing
+        The shrunk configuration for the DEM.
+    """
+    aggregate = aggregate_gas(n, d, phi=phi0, seed=seed, diameters=_diameters(n, seed, polydispersity))
+    p = aggregate.packing
+    shrink = 1.0 - pull_off_deflection(law) / (2.0 * p.radii.max())
+    return aggregate, Packing(p.x * shrink, p.radii, p.cell.deformed(shrink * np.eye(p.d)))
+
+
+def gas_start(n, d, phi0=0.3, seed=0, polydispersity=1.4):
+    """Granular gas of isolated grains for the direct compression."""
+    return granular_gas(int(n), dimension(d), phi=phi0, diameters=_diameters(n, seed, polydispersity), seed=seed)
+
+
+def cohesive_simulation(packing, law, p_star, inertia=1e-3, gas_rate=1e-3):
+    """A DEM under isotropic pressure P = P* (units a = m = F0 = 1).
+
+    Parameters
+    ----------
+    packing : Packing
+    law : ContactLaw
+        With adhesion (:func:`cohesive_law`).
+    p_star : float
+        First reduced pressure.
+    inertia : float
+        Cap on the inertia number I once dense.
+    gas_rate : float
+        Strain rate cap (per T0) while the packing is a gas: the pressure-based
+        cap I sqrt(P) would be very slow at P* << 1.
+    """
+    if law.adhesion is None:
+        raise InputError("law: a cohesive simulation needs a law with adhesion (qsgran.cohesion.cohesive_law)")
+    p_star = positive(p_star, "p_star (P*)")
+    # time step from contacts carrying a few F0 (force_scale is in units of P a^(d-1) = P* F0)
+    sim = Simulation(packing, law, _control(packing.d, p_star, inertia, gas_rate), force_scale=max(5.0, 3.0 / p_star))
+    sim.dense, sim.p_avg = 0.0, 0.0  # a gas (or one aggregate) until the pressure builds up
+    return sim
+
+
+def _control(d, p_star, inertia, gas_rate):
+    """Isotropic, per-component stress control at P = P* with a fixed gas-phase strain-rate cap."""
+    pressure = positive(p_star, "p_star (P*)")
+    return CellControl.isotropic(pressure, d, inertia=positive(inertia, "inertia"),
+                                 inertia_gas=max(positive(gas_rate, "gas_rate") / np.sqrt(pressure), inertia))
+
+
+def state_of(sim, p_star, steps, equilibrium, indeterminacy=False):
+    """Phi, z, loops (and h) of the current DEM state, as a :class:`CohesiveState`."""
+    contacts, _ = sim.contacts_and_forces()
+    packing = sim.packing
+    loops = loop_count(packing.n, contacts)
+    h = force_indeterminacy(packing, contacts).h if indeterminacy else None
+    return CohesiveState(float(p_star), float(packing.solid_fraction), 2.0 * len(contacts) / packing.n,
+                         loops.loops, h, int(steps), bool(equilibrium), sim.residuals().to_dict())
+
+
+def consolidate(sim, p_stars, steps, inertia=1e-3, gas_rate=1e-3, indeterminacy=False, require=False):
+    """Raise the pressure along P*_1 < P*_2 < ..., each step run to equilibrium.
+
+    Parameters
+    ----------
+    sim : Simulation
+    p_stars : sequence of float
+        Increasing reduced pressures.
+    steps : int
+        Step budget of each pressure step.
+    require : bool
+        Raise :class:`qsgran.errors.ConvergenceError` when a step misses
+        equilibrium (default: record it as ``equilibrium=False`` and go on).
+
+    Returns
+    -------
+    list of CohesiveState
+    """
+    p_stars = as_array(p_stars, "p_stars", shape=(None,))
+    if len(p_stars) == 0 or np.any(p_stars <= 0) or np.any(np.diff(p_stars) <= 0):
+        raise InputError("p_stars: expected positive, strictly increasing reduced pressures, e.g. [0.01, 0.1, 1]")
+    states = []
+    for p_star in p_stars:
+        sim.control = _control(sim.d, p_star, inertia, gas_rate)
+        report = sim.run(steps, until_equilibrium=True) if require else _run_to_equilibrium(sim, steps)
+        states.append(state_of(sim, p_star, report["steps"], report["equilibrium"], indeterminacy))
+    return states
+
+
+def _run_to_equilibrium(sim, steps):
+    """Run until the criterion is met or the budget is spent; a missed equilibrium is recorded, not raised."""
+    start = sim.step
+    try:
+        return sim.run(steps, until_equilibrium=True)
+    except ConvergenceError:
+        return {"steps": sim.step - start, "equilibrium": False}
+
+
+@dataclass(frozen=True)
+class Consolidation:
+    """Result of :func:`prepare_cohesive`.
+
+    Attributes
+    ----------
+    procedure : str
+        ``"direct"`` or ``"aggregation"``.
+    states : list of CohesiveState
+        The consolidation curve, one state per P*.
+    fractal_dimension : float or None
+        Mass-radius fractal dimension of the rigid aggregate (aggregation only).
+    aggregate_contacts : int or None
+        Contacts of the aggregate (N - 1: a tree).
+    simulation : Simulation
+        The final DEM state.
+    """
+
+    procedure: str
+    states: list
+    fractal_dimension: float | None
+    aggregate_contacts: int | None
+    simulation: Simulation
+
+    def to_dict(self):
+        """Plain dict for JSON output."""
+        return {"procedure": self.procedure, "fractal_dimension": self.fractal_dimension,
+                "aggregate_contacts": self.aggregate_contacts, "states": [s.to_dict() for s in self.states]}
+
+
+def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=None, polydispersity=1.4,
+                     inertia=1e-3, gas_rate=1e-3, indeterminacy=False, fractal_range=(2.0, 8.0)):
+    """Direct compression or aggregation-then-compression, then the consolidation curve.
+
+    Parameters
+    ----------
+    procedure : {"direct", "aggregation"}
+    n : int
+    d : {2, 3}
+    p_stars : sequence of float
+        Increasing reduced pressures, e.g. (0.01, 0.03, 0.1, 0.3, 1).
+    steps : int
+        Step budget of each pressure step.
+    law : ContactLaw, optional
+        Default :func:`cohesive_law`.
+    seed : int
+    phi0 : float, optional
+        Solid fraction of the starting gas (default 0.3 direct, 0.1 aggregation;
+        use <= 0.02 in 3D for the aggregate's fractal dimension, see
+        :func:`qsgran.aggregation.fractal_dimension`).
+    polydispersity : float
+        a_max / a_min of the uniform diameter distribution.
+    inertia, gas_rate : float
+        See :func:`cohesive_simulation`.
+    indeterminacy : bool
+        Compute the force indeterminacy h of each state (dense SVD, small N).
+    fractal_range : (float, float)
+        Fit range of the aggregate's mass-radius relation, in diameters.
+
+    Returns
+    -------
+    Consolidation
+    """
+    if procedure not in PROCEDURES:
+        raise InputError(f"procedure: expected one of {PROCEDURES}, got {procedure!r}")
+    d = dimension(d)
+    law = cohesive_law() if law is None else law
+    fractal, n_agg = None, None
+    if procedure == "aggregation":
+        aggregate, packing = aggregated_start(n, d, law, 0.1 if phi0 is None else phi0, seed, polydispersity)
+        fractal = fractal_dimension(unwrap(aggregate.packing, aggregate.contacts), *fractal_range).dimension
+        n_agg = len(aggregate.contacts)
+    else:
+        packing = gas_start(n, d, 0.3 if phi0 is None else phi0, seed, polydispersity)
+    p_stars = as_array(p_stars, "p_stars", shape=(None,))
+    sim = cohesive_simulation(packing, law, p_stars[0] if len(p_stars) else 1.0, inertia, gas_rate)
+    states = consolidate(sim, p_stars, steps, inertia, gas_rate, indeterminacy)
+    return Consolidation(procedure, states, fractal, n_agg, sim)
+
+
+def periodic_mass_radius(packing, r):
+    """M(r): mean number of grain centres within r of a centre, periodic (orthorhombic cell, r < L/2).
+
+    The mass-radius relation of a packing in its periodic cell (minimum image);
+    cf. :func:`qsgran.aggregation.mass_radius` for an unwrapped aggregate.
+    """
+    H = packing.cell.H
+    if np.any(np.abs(H - np.diag(np.diag(H))) > 0):
+        raise InputError("packing: the periodic mass-radius count needs an orthorhombic (diagonal) cell")
+    r = as_array(r, "r", shape=(None,))
+    box = np.diag(H).copy()
+    if r.max() >= box.min() / 2:
+        raise InputError(f"r: radii must stay below half the smallest cell width {box.min() / 2:.6g}")
+    tree = cKDTree(packing.cell.wrap(packing.x) % box, boxsize=box)
+    return tree.count_neighbors(tree, r) / packing.n
+
+
+def blob_size(prefactor, dimension_f, packing):
+    """Crossover length xi where the fractal mass A r^d_F meets the mean mass n V_d r^d.
+
+    Below xi a loose packing is fractal, above it homogeneous (the seed's "blob
+    size", xi ~ 5-10 a at P* = 0.01):
+
+        xi = (A / (n V_d))^(1 / (d - d_F)),  n = N / V the number density,
+
+    with V_d r^d the volume of a ball of radius r.
+    """
+    d = packing.d
+    if not dimension_f < d:
+        raise InputError(f"dimension_f: a crossover needs d_F < d = {d}, got {dimension_f}")
+    density = packing.n / packing.cell.volume
+    return float((prefactor / (density * unit_ball_volume(d) * 2.0 ** d)) ** (1.0 / (d - dimension_f)))
