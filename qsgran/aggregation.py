@@ -257,7 +257,10 @@ def _wrap(packing, x, pairs, sizes, travel):
                      np.array(sizes, dtype=np.int64), np.array(travel))
 
 
-def aggregate_gas(n, d, phi=0.1, seed=0, diameters=None, mobility_exponent=0.0):
+DEFAULT_PHI = {2: 0.1, 3: 0.01}
+
+
+def aggregate_gas(n, d, phi=None, seed=0, diameters=None, mobility_exponent=0.0):
     """Ballistic aggregation starting from a granular gas at solid fraction phi.
 
     Parameters
@@ -265,8 +268,10 @@ def aggregate_gas(n, d, phi=0.1, seed=0, diameters=None, mobility_exponent=0.0):
     n : int
         Number of grains, >= 2.
     d : {2, 3}
-    phi : float
-        Solid fraction of the starting gas, in (0, 0.6].
+    phi : float, optional
+        Solid fraction of the starting gas, in (0, 0.6]; default 0.1 in 2D and
+        0.01 in 3D, dilute enough for the aggregate to stay fractal over the
+        default fit range of :func:`fractal_dimension` (see its crowding bias).
     seed : int
         Seeds both the gas (:func:`qsgran.packing.granular_gas`) and the aggregation.
     diameters : array_like, optional
@@ -276,7 +281,8 @@ def aggregate_gas(n, d, phi=0.1, seed=0, diameters=None, mobility_exponent=0.0):
     -------
     Aggregate
     """
-    gas = granular_gas(n, dimension(d), phi=phi, diameters=diameters, seed=seed)
+    d = dimension(d)
+    gas = granular_gas(n, d, phi=DEFAULT_PHI[d] if phi is None else phi, diameters=diameters, seed=seed)
     return ballistic_aggregation(gas, seed=seed, mobility_exponent=mobility_exponent)
 
 
@@ -333,11 +339,18 @@ def fractal_dimension(x, r_min=2.0, r_max=8.0, n_r=16):
     mean diameters, lies above the grain scale and below the blob size
     xi ~ 5-10 a that the seed quotes for aggregates.
 
-    Two known biases: lattice steps (M jumps by whole grains; on a straight chain
-    with unit spacing the fit over [2.5, 50.5] gives 0.990), and the edges of a
+    Three known biases: lattice steps (M jumps by whole grains; on a straight chain
+    with unit spacing the fit over [2.5, 50.5] gives 0.990); the edges of a
     finite set, which lower M by the fraction kappa_d r / L for a compact block of
     side L (kappa_2 = 8/(3 pi), kappa_3 = 9/8), so r_max must stay well below the
-    size of the set.
+    size of the set; and crowding: a final aggregate grown in a periodic cell
+    from a gas at solid fraction phi is fractal only below the crossover
+    xi ~ a phi^(-1/(d - d_F)) (the blob size, :func:`qsgran.cohesion.blob_size`),
+    above which it fills space homogeneously. In 2D xi is large (phi = 0.1:
+    d_F = 1.52-1.54 over [2, 8] for phi = 0.1 to 0.03, N = 2000); in 3D xi is a few
+    diameters at phi = 0.1 and the fit over [2, 8] rises with N towards 3 (measured
+    2.14, 2.22, 2.28 at N = 500, 1000, 2000), while phi = 0.01 gives 1.88-1.93,
+    near the ~1.9 of 3D ballistic cluster-cluster aggregation (Jullien & Botet 1987).
 
     Parameters
     ----------

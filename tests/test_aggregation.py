@@ -180,3 +180,19 @@ def test_bad_inputs():
     packing, contacts = _wrapped_chain(10)
     with pytest.raises(InputError, match="connect"):
         unwrap(packing, contacts.subset(np.arange(9) != 4))
+
+
+@pytest.mark.slow
+def test_three_dimensional_aggregate_is_fractal_when_grown_dilute():
+    # Crowding: grown from a gas at phi = 0.1 the 3D aggregate fills space beyond a blob size of a
+    # few diameters, inside the fit range [2, 8], and the slope rises above 2 (2.14 +- 0.04 over
+    # 6 seeds at N = 500); from phi = 0.01 it stays fractal (1.93 +- 0.05), near the ~1.9 of 3D
+    # ballistic cluster-cluster aggregation. Three seeds each: the standard error of the mean is
+    # ~0.03, so the brackets below are about three of those wide.
+    def mean_dimension(phi):
+        fits = [fractal_dimension(unwrap(a.packing, a.contacts), 2.0, 8.0).dimension
+                for a in (aggregate_gas(500, 3, phi=phi, seed=s) for s in range(3))]
+        return float(np.mean(fits))
+    dilute, crowded = mean_dimension(0.01), mean_dimension(0.1)
+    assert 1.8 < dilute < 2.05
+    assert crowded > dilute + 0.1
