@@ -27,7 +27,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .aggregation import aggregate_gas, fractal_dimension, unwrap
+from .aggregation import DEFAULT_PHI, aggregate_gas, fractal_dimension, unwrap
 from .analysis.loops import force_indeterminacy, loop_count
 from .checks import as_array, dimension, positive
 from .dem import CellControl, Criterion, Simulation
@@ -296,8 +296,9 @@ def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=Non
         Default :func:`cohesive_law`.
     seed : int
     phi0 : float, optional
-        Solid fraction of the starting gas (default 0.3 direct, 0.1 aggregation;
-        use <= 0.02 in 3D for the aggregate's fractal dimension, see
+        Solid fraction of the starting gas (default 0.3 direct; aggregation
+        :data:`qsgran.aggregation.DEFAULT_PHI`, 0.1 in 2D, 0.01 in 3D, dilute
+        enough for the aggregate's fractal dimension, see
         :func:`qsgran.aggregation.fractal_dimension`).
     polydispersity : float
         a_max / a_min of the uniform diameter distribution.
@@ -318,7 +319,8 @@ def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=Non
     law = cohesive_law() if law is None else law
     fractal, n_agg = None, None
     if procedure == "aggregation":
-        aggregate, packing = aggregated_start(n, d, law, 0.1 if phi0 is None else phi0, seed, polydispersity)
+        phi0 = DEFAULT_PHI[d] if phi0 is None else phi0
+        aggregate, packing = aggregated_start(n, d, law, phi0, seed, polydispersity)
         fractal = fractal_dimension(unwrap(aggregate.packing, aggregate.contacts), *fractal_range).dimension
         n_agg = len(aggregate.contacts)
     else:

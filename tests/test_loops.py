@@ -111,7 +111,8 @@ def test_one_pair_touching_through_two_images_is_a_loop():
 
 def test_components_and_isolated_grains_add_up():
     ring, ring_contacts = _ring(5, 2, centre=5.0)
-    x = np.vstack([ring.x, [[15.0, 15.0], [16.0, 15.0], [16.0, 16.0], [5.0, 15.0]]])  # a ring, a 3-grain tree, one grain
+    # a ring, a 3-grain tree and one isolated grain
+    x = np.vstack([ring.x, [[15.0, 15.0], [16.0, 15.0], [16.0, 16.0], [5.0, 15.0]]])
     packing = Packing(x, np.full(len(x), 0.5), ring.cell)
     pairs = np.vstack([ring_contacts.ij, [[5, 6], [6, 7]]])
     contacts = contacts_from_pairs(packing, pairs)
