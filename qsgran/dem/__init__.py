@@ -38,13 +38,20 @@ Checkpoint layout (``/dem`` group of a qsgran file, arrays padded to 3 component
 evaluation, ``body`` (N,3) body force, ``s_ref``, ``H_ref`` (last list build),
 ``edot`` (3,3) cell strain rate, ``stress_sum`` (3,3), pair list ``pi``, ``pj``,
 ``image`` (M,3), spring history ``rprev`` (M,3) branch, ``ft`` (M,3) elastic F_T,
-``ktp`` (M,) K_T, and the last ``fn``, ``ft_total``; attributes ``step``, ``time``,
-``dt``, ``dense``, ``d``, ``skin``, ``dt_fraction``, ``law``, ``control`` and the
-thresholds ``equilibrium.*``. The engine uses no random numbers after set-up.
+``ktp`` (M,) K_T, ``roll`` (M,3) elastic rolling torque, and the last ``fn``,
+``ft_total``; ``frozen`` (N,) grains held fixed; the wall list ``wi`` (K,) with
+its history ``wxprev`` (K,3) positions, ``wft``, ``wktp``, ``wroll``, ``wfn``,
+``wft_total``; ``fire`` (6,) the FIRE state (on, dt, alpha, steps with P > 0,
+dt_max, dt_0); attributes ``step``, ``time``, ``dt``, ``dense``, ``d``, ``skin``,
+``dt_fraction``, ``law``, ``control``, ``gravity``, ``wall`` and the thresholds
+``equilibrium.*``. Files written before the rolling, wall and FIRE arrays
+existed load with those arrays empty or zero. The engine uses no random numbers
+after set-up.
 """
 from .control import CellControl
 from .engine import Simulation
 from .equilibrium import Criterion, Residuals
 from .evaluate import ForceEvaluation, evaluate_forces
+from .walls import Wall
 
-__all__ = ["CellControl", "Criterion", "ForceEvaluation", "Residuals", "Simulation", "evaluate_forces"]
+__all__ = ["CellControl", "Criterion", "ForceEvaluation", "Residuals", "Simulation", "Wall", "evaluate_forces"]

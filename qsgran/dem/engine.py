@@ -13,19 +13,34 @@ import time
 import numpy as np
 
 from .. import io
-from ..contacts import Contacts, Forces
+from ..checks import as_array, positive
+from ..contacts import find_contacts
 from ..errors import ConvergenceError, InputError
 from ..laws import from_dict as law_from_dict
 from ..packing import Packing
 from ..cell import Cell
 from .control import CellControl, servo_rate
-from .equilibrium import Criterion, residuals
-from .integrator import advance
-from .kernels import law_vector, pair_forces
-from .neighbours import build_pairs, carry_history
+from .equilibrium import Criterion
+from .integrator import advance, contact_step
+from .kernels import law_vector, work_arrays
+from .observe import Observers
+from .neighbours import build_pairs, carry_history, image_codes, pair_constants
+from .walls import Wall, check_headroom, empty_wall_state, gravity_force, rebuild_wall_state
 
 STATE_ARRAYS = ("s", "H", "radii", "v", "w", "force", "torque", "body", "s_ref", "H_ref", "edot",
-                "stress_sum", "pi", "pj", "image", "rprev", "ft", "ktp", "fn", "ft_total")
+                "stress_sum", "pi", "pj", "image", "rprev", "ft", "ktp", "roll", "fn", "ft_total", "frozen",
+                "wi", "wxprev", "wft", "wktp", "wroll", "wfn", "wft_total", "fire")
+FIRE_DT_MAX = 3.0  # FIRE's largest time step, in units of the nominal dt (stable: module integrator)
+
+
+def _default_state(a, dt):
+    """Arrays absent from checkpoints written before rolling resistance, walls and FIRE existed."""
+    m, n = len(a["pi"]), len(a["radii"])
+    defaults = {"roll": np.zeros((m, 3)), "frozen": np.zeros(n, bool),
+                "fire": np.array([0.0, dt, 0.1, 0.0, FIRE_DT_MAX * dt, dt]), **empty_wall_state()}
+    for key, value in defaults.items():
+        a.setdefault(key, value)
+    a["frozen"] = a["frozen"].astype(bool)
 
 
 def _pad(a, width=3):
@@ -34,7 +49,7 @@ def _pad(a, width=3):
     return out
 
 
-class Simulation:
+class Simulation(Observers):
     """Explicit DEM of spheres (d = 3) or disks (d = 2) in a periodic cell.
 
     Parameters
@@ -54,10 +69,16 @@ class Simulation:
         Hertz K_N of the initial time step (default 5).
     criterion : Criterion
         Equilibrium thresholds.
+    gravity : float
+        g >= 0 along -e_{d-1} (reduced units; :mod:`qsgran.dem.walls`).
+    wall : Wall, optional
+        A plane bottom wall.
+    frozen : (N,) bool, optional
+        Grains held fixed (infinite mass), e.g. a rough wall.
     """
 
     def __init__(self, packing, law, control=None, skin=0.15, dt_fraction=0.1, force_scale=5.0,
-                 criterion=None):
+                 criterion=None, gravity=0.0, wall=None, frozen=None):
         if not isinstance(packing, Packing):
             raise InputError("packing: expected a qsgran.Packing")
         d = packing.d
@@ -67,16 +88,46 @@ class Simulation:
         H = np.eye(3)
         H[:d, :d] = packing.cell.H
         n = packing.n
+        if wall is not None and not isinstance(wall, Wall):
+            raise InputError("wall: expected a qsgran.dem.Wall")
+        frozen = np.zeros(n, bool) if frozen is None else np.asarray(frozen, bool)
+        if frozen.shape != (n,):
+            raise InputError(f"frozen: expected a boolean mask of shape ({n},), got {frozen.shape}")
         self.a = {"s": _pad(packing.cell.fractional(packing.x)), "H": H, "radii": packing.radii.copy(),
                   "v": np.zeros((n, 3)), "w": np.zeros((n, 3)), "force": np.zeros((n, 3)),
                   "torque": np.zeros((n, 3)), "body": np.zeros((n, 3)), "edot": np.zeros((3, 3)),
-                  "stress_sum": np.zeros((3, 3))}
-        self.step, self.time, self.dense, self.p_avg = 0, 0.0, 0.0, 0.0
+                  "stress_sum": np.zeros((3, 3)), "frozen": frozen.copy(), **empty_wall_state()}
+        self.wall, self.step, self.time, self.dense, self.p_avg = wall, 0, 0.0, 0.0, 0.0
         self.n_contacts, self.kn_max, self.bulk_sum = 0, 0.0, 0.0
         self._inertia = None
+        self.gravity = gravity
         self.dt = self._time_step(self._derived()[0], force_scale)
+        self.a["fire"] = np.array([0.0, self.dt, 0.1, 0.0, FIRE_DT_MAX * self.dt, self.dt])
         self._rebuild(fresh=True)
         self.settle()
+
+    @property
+    def gravity(self):
+        """g along -e_{d-1}; setting it sets the body forces -m_i g e_{d-1}."""
+        return self._gravity
+
+    @gravity.setter
+    def gravity(self, g):
+        if g and g < 0 and self.wall is not None:
+            raise InputError(f"gravity (g): must be >= 0 with a wall below the grains, got {g}")
+        self.a["body"] = gravity_force(self._derived()[0], g, self.d)
+        self._gravity = float(g)
+
+    @property
+    def fire(self):
+        """True when FIRE relaxes the dense stages (frictionless laws only; module integrator)."""
+        return bool(self.a["fire"][0] == 1.0)
+
+    @fire.setter
+    def fire(self, on):
+        if on and self.law.mu > 0:
+            raise InputError(f"fire: FIRE relaxation is for frictionless laws only (mu = {self.law.mu})")
+        self.a["fire"][:] = [1.0 if on else 0.0, self.dt, 0.1, 0.0, FIRE_DT_MAX * self.dt, self.dt]
 
     # ----------------------------------------------------------------- set-up
     @property
@@ -108,54 +159,120 @@ class Simulation:
         return self.dt_fraction * float(np.sqrt(0.5 * mass.min() / kn))
 
     def _derived(self):
-        """Masses and moments of inertia (reduced density: a unit-diameter grain has mass 1)."""
+        """Masses, moments of inertia and their inverses (0 for frozen grains; a unit-diameter grain has mass 1)."""
         if getattr(self, "_inertia", None) is None:
             radii = self.a["radii"]
             packing = Packing(np.zeros((len(radii), self.d)), radii, Cell(np.eye(self.d)))
-            self._inertia = packing.masses(), packing.moments_of_inertia()
+            mass, moment = packing.masses(), packing.moments_of_inertia()
+            mobile = ~self.a["frozen"]
+            self._inertia = mass, moment, np.where(mobile, 1.0 / mass, 0.0), np.where(mobile, 1.0 / moment, 0.0)
         return self._inertia
 
     def _rebuild(self, fresh=False):
         a = self.a
+        if self.wall is not None:
+            check_headroom(a["s"], a["radii"], a["H"], self.skin, self.d)
         a["s"] = a["s"] - np.floor(a["s"])  # wrapped: the image shifts refer to s in [0, 1)
         pi, pj, image, branch = build_pairs(a["s"], a["H"], a["radii"], self.skin, self.d)
         n = len(a["radii"])
-        keys = pi * n + pj
         m = len(pi)
-        new = [branch, np.zeros((m, 3)), np.zeros(m)]
+        new = [branch, np.zeros((m, 3)), np.zeros(m), np.zeros((m, 3))]
         if not fresh:
-            new = carry_history(a["pi"] * n + a["pj"], keys, [a["rprev"], a["ft"], a["ktp"]], new)
-        a.update(pi=pi, pj=pj, image=image, rprev=new[0], ft=new[1], ktp=new[2], fn=np.zeros(m),
+            new = carry_history(a["pi"] * n + a["pj"], pi * n + pj, [a["rprev"], a["ft"], a["ktp"], a["roll"]], new)
+        a.update(pi=pi, pj=pj, image=image, rprev=new[0], ft=new[1], ktp=new[2], roll=new[3], fn=np.zeros(m),
                  ft_total=np.zeros((m, 3)), s_ref=a["s"].copy(), H_ref=a["H"].copy())
+        rebuild_wall_state(a, a["s"] @ a["H"].T, self.wall, self.d, self.skin)
+        self._pair_data = None
+
+    def _kernel_data(self):
+        """Pair and wall tuples of :func:`qsgran.dem.integrator.contact_step`, with the per-pair arrays in
+        the kernels' layout ((3, M) and the packed (4, M) spring and output arrays); hand the returned
+        dict of those arrays to :meth:`_store` after the kernels ran."""
+        a = self.a
+        if getattr(self, "_pair_data", None) is None:
+            mass = self._derived()[0]
+            constants = pair_constants(a["pi"], a["pj"], a["radii"], mass, a["frozen"])
+            wi = a["wi"]
+            self._pair_data = (image_codes(a["image"]), constants, work_arrays(len(a["pi"])),
+                               (-np.ones(len(wi), np.int64), 4.0 * a["radii"][wi], mass[wi]), work_arrays(len(wi)))
+        (table, code), constants, work, wall_constants, wall_work = self._pair_data
+        k = {}
+        for prefix, previous in (("", "rprev"), ("w", "wxprev")):
+            k[previous] = np.ascontiguousarray(a[previous].T)
+            k[prefix + "spring"] = np.vstack([a[prefix + "ft"].T, a[prefix + "ktp"]])
+            k[prefix + "roll"] = np.ascontiguousarray(a[prefix + "roll"].T)
+            k[prefix + "out"] = np.vstack([a[prefix + "fn"], a[prefix + "ft_total"].T])
+        pairs = (a["pi"], a["pj"], table, code, *constants, k["rprev"], k["spring"], k["roll"], k["out"], work)
+        wall = self.wall
+        mu = 0.0 if wall is None else (self.law.mu if wall.mu is None else wall.mu)
+        scalars = (0.0 if wall is None else wall.height, float(self.d - 1), mu, 0.0 if wall is None else 1.0)
+        walls = (a["wi"], *wall_constants, k["wxprev"], k["wspring"], k["wroll"], k["wout"], wall_work, scalars)
+        return pairs, walls, k
+
+    def _store(self, k):
+        """Copy the kernels' arrays back into the state."""
+        a = self.a
+        for prefix, previous in (("", "rprev"), ("w", "wxprev")):
+            a[previous][:] = k[previous].T
+            a[prefix + "ft"][:], a[prefix + "ktp"][:] = k[prefix + "spring"][:3].T, k[prefix + "spring"][3]
+            a[prefix + "roll"][:] = k[prefix + "roll"].T
+            a[prefix + "fn"][:], a[prefix + "ft_total"][:] = k[prefix + "out"][0], k[prefix + "out"][1:].T
 
     def settle(self):
         """Evaluate the forces at the current positions without moving (no spring increment)."""
         a = self.a
-        mass, _ = self._derived()
         x = a["s"] @ a["H"].T
-        out = pair_forces(x, a["H"], a["radii"], mass, a["pi"], a["pj"], a["image"], a["rprev"], a["ft"], a["ktp"],
-                          np.zeros_like(x), self.dt, law_vector(self.law), a["force"], a["torque"], a["fn"],
-                          a["ft_total"], a["stress_sum"])
+        pairs, walls, soa = self._kernel_data()
+        out = contact_step(x, a["H"], a["radii"], pairs, walls, np.zeros_like(x), self.dt, law_vector(self.law),
+                           a["force"], a["torque"], a["stress_sum"])
+        self._store(soa)
         self.n_contacts, self.kn_max, self.bulk_sum = out
+
+    def insert(self, x, radii, v=None):
+        """Add grains at Cartesian positions ``x`` (k, d) with ``radii`` (k,) and velocities ``v`` (default 0).
+
+        The springs of the grains already present are kept; the new grains must
+        not overlap any grain (raises InputError otherwise).
+        """
+        d, a, n = self.d, self.a, len(self.a["radii"])
+        x = as_array(x, "x", shape=(None, d))
+        radii = as_array(radii, "radii", shape=(len(x),))
+        for r in radii:
+            positive(r, "radii")
+        v = np.zeros((len(x), d)) if v is None else as_array(v, "v", shape=(len(x), d))
+        old = self.packing
+        both = Packing(np.vstack([old.x, x]), np.concatenate([a["radii"], radii]), old.cell)
+        if np.any(find_contacts(both).ij[:, 1] >= n):
+            raise InputError("x: an inserted grain overlaps another grain; choose free positions")
+        grow = {"s": _pad(old.cell.fractional(x)), "v": _pad(v), "w": np.zeros((len(x), 3)),
+                "force": np.zeros((len(x), 3)), "torque": np.zeros((len(x), 3)), "radii": radii,
+                "frozen": np.zeros(len(x), bool)}
+        for key, rows in grow.items():
+            a[key] = np.concatenate([a[key], rows])
+        self._inertia = None
+        self.gravity = self._gravity
+        self._rebuild()
+        self.settle()
 
     # ------------------------------------------------------------------ runs
     def _advance(self, nsteps):
         a = self.a
-        mass, moment = self._derived()
+        mass, _, inv_mass, inv_moment = self._derived()
         x = np.zeros_like(a["s"])
-        grains = (a["s"], a["v"], a["w"], a["force"], a["torque"], a["radii"], mass, moment, a["s_ref"], x,
-                  np.zeros_like(a["s"]))
-        pairs = (a["pi"], a["pj"], a["image"], a["rprev"], a["ft"], a["ktp"], a["fn"], a["ft_total"])
+        grains = (a["s"], a["v"], a["w"], a["force"], a["torque"], a["radii"], mass, inv_mass, inv_moment, a["s_ref"],
+                  x, np.zeros_like(a["s"]))
         stressed, target, rate = self.control.padded()
         cap, cap_gas = self.control.caps()
         scalars = (self.control.pressure, cap, cap_gas, self.control.pressure_gas, self.control.servo_periods,
                    self.control.gas_time, 1.0 if self.control.coupled else 0.0)
         out = np.array([0.0, 0.0, 0.0, self.dense, self.p_avg])
-        done, rebuild = advance(grains, pairs, (a["H"], a["H_ref"], a["edot"], a["stress_sum"]),
-                                (stressed, target, rate, scalars), law_vector(self.law), a["body"], self.dt,
-                                nsteps, self.skin, a["radii"].max(), self.d, out)
+        pairs, walls, soa = self._kernel_data()
+        done, elapsed, rebuild = advance(grains, pairs, walls, (a["H"], a["H_ref"], a["edot"], a["stress_sum"]),
+                                         (stressed, target, rate, scalars), law_vector(self.law), a["body"], a["fire"],
+                                         nsteps, self.skin, a["radii"].max(), self.d, out)
+        self._store(soa)
         self.step += done
-        self.time += done * self.dt
+        self.time += elapsed
         if done == 0:
             return 0, False
         self.n_contacts, self.kn_max, self.bulk_sum, self.dense, self.p_avg = int(out[0]), *out[1:]
@@ -165,8 +282,11 @@ class Simulation:
         """Shorten dt if a contact became stiffer than the initial estimate (at list rebuilds only,
         so that the trajectory does not depend on how a run is split)."""
         if self.kn_max > 0:
-            mass, _ = self._derived()
+            mass = self._derived()[0]
             self.dt = min(self.dt, self.dt_fraction * float(np.sqrt(0.5 * mass.min() / self.kn_max)))
+            fire = self.a["fire"]
+            fire[4], fire[5] = FIRE_DT_MAX * self.dt, self.dt
+            fire[1] = min(fire[1], fire[4]) if fire[0] == 1.0 else self.dt
 
     def run(self, steps, until_equilibrium=False, check_every=200, checkpoint=None, checkpoint_every=None,
             progress=False, attrs=None):
@@ -257,67 +377,6 @@ class Simulation:
               f"z {2 * self.n_contacts / len(self.a['radii']):.3f}  I {inertia:.1e}  unbalanced {res.force:.1e}  "
               f"time left <= {left:.0f} s", file=sys.stderr, flush=True)
 
-    # --------------------------------------------------------------- observers
-    @property
-    def packing(self):
-        """Current positions (Cartesian, x = H s) and cell as a :class:`Packing`."""
-        d = self.d
-        H = self.a["H"][:d, :d]
-        return Packing(self.a["s"][:, :d] @ H.T, self.a["radii"], Cell(H.copy()))
-
-    @property
-    def solid_fraction(self):
-        """Solid fraction Phi."""
-        return self.packing.solid_fraction
-
-    @property
-    def stress(self):
-        """Love-Weber stress sigma = (1/V) sum f (x) r (d, d), compression positive."""
-        d = self.d
-        return self.a["stress_sum"][:d, :d] / np.linalg.det(self.a["H"][:d, :d])
-
-    @property
-    def pressure(self):
-        """Mean stress tr(sigma)/d."""
-        return float(np.trace(self.stress)) / self.d
-
-    def kinetic_energy(self, min_contacts=0):
-        """Translational plus rotational kinetic energy of the fluctuating motion.
-
-        Parameters
-        ----------
-        min_contacts : int
-            Count only grains with at least this many force-carrying contacts.
-        """
-        mass, moment = self._derived()
-        a = self.a
-        per_grain = mass * np.sum(a["v"] ** 2, axis=1) + moment * np.sum(a["w"] ** 2, axis=1)
-        if min_contacts > 0:
-            touching = a["fn"] > 0
-            degree = np.bincount(np.concatenate([a["pi"][touching], a["pj"][touching]]), minlength=len(mass))
-            per_grain = per_grain[degree >= min_contacts]
-        return 0.5 * float(np.sum(per_grain))
-
-    def residuals(self):
-        """Equilibrium residuals (:func:`qsgran.dem.equilibrium.residuals`)."""
-        a = self.a
-        spin = a["torque"][:, 2:] if self.d == 2 else a["torque"]
-        return residuals(a["force"][:, :self.d] + a["body"][:, :self.d], spin, a["fn"], self.kinetic_energy(2),
-                         self.stress, self.control, 2.0 * float(a["radii"].mean()))
-
-    def contacts_and_forces(self):
-        """Force-carrying pairs (h > 0) as :class:`Contacts` and :class:`Forces`."""
-        d, a = self.d, self.a
-        touching = a["fn"] > 0
-        ij = np.stack([a["pi"][touching], a["pj"][touching]], axis=1)
-        image = np.rint(a["image"][touching, :d]).astype(np.int64)
-        branch = a["rprev"][touching, :d].copy()
-        length = np.linalg.norm(branch, axis=1)
-        radii = a["radii"]
-        contacts = Contacts(ij, image, branch, branch / length[:, None],
-                            radii[ij[:, 0]] + radii[ij[:, 1]] - length)
-        return contacts, Forces(a["fn"][touching], a["ft_total"][touching, :d])
-
     # ----------------------------------------------------------- persistence
     def state_dict(self):
         """The ``/dem`` group: every array and scalar needed to resume."""
@@ -325,7 +384,8 @@ class Simulation:
                  "d": self.d,
                  "skin": self.skin, "dt_fraction": self.dt_fraction, "n_contacts": self.n_contacts,
                  "kn_max": self.kn_max, "bulk_sum": self.bulk_sum, "law": self.law.to_dict(),
-                 "control": self.control.to_dict(), **self.criterion.to_dict()}
+                 "control": self.control.to_dict(), **self.criterion.to_dict(), "gravity": self.gravity,
+                 "wall": {} if self.wall is None else self.wall.to_dict()}
         return {**{k: self.a[k] for k in STATE_ARRAYS}, "attrs": attrs}
 
     def save(self, path, attrs=None):
@@ -347,8 +407,10 @@ class Simulation:
         self._inertia = None
         self.d, self.law, self.skin, self.dt_fraction = int(at["d"]), law, float(at["skin"]), float(at["dt_fraction"])
         self.control, self.criterion = CellControl.from_dict(at["control"]), criterion
-        self.a = {k: np.array(dem[k]) for k in STATE_ARRAYS}
+        self.wall, self._gravity = Wall.from_dict(at.get("wall")), float(at.get("gravity", 0.0))
+        self.a = {k: np.array(dem[k]) for k in STATE_ARRAYS if k in dem}
         self.step, self.time, self.dt = int(at["step"]), float(at["time"]), float(at["dt"])
+        _default_state(self.a, self.dt)
         self.dense, self.p_avg = float(at["dense"]), float(at["p_avg"])
         self.n_contacts, self.kn_max, self.bulk_sum = int(at["n_contacts"]), float(at["kn_max"]), float(at["bulk_sum"])
         return self

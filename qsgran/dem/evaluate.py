@@ -16,7 +16,9 @@ import numpy as np
 
 from ..checks import as_array
 from ..errors import InputError
-from .kernels import RESCALE, law_vector, pair_forces
+from .integrator import pair_step
+from .kernels import RESCALE, law_vector, work_arrays
+from .neighbours import image_codes, pair_constants
 
 
 @dataclass(frozen=True)
@@ -96,11 +98,17 @@ def evaluate_forces(packing, law, ij, image, ft_ref=None, kt_ref=None, branch_re
         else:
             rot[:] = as_array(rotation, "rotation", shape=(n, 3))
     force, torque = np.zeros((n, 3)), np.zeros((n, 3))
-    fn, ft_total, stress = np.zeros(m), np.zeros((m, 3)), np.zeros((3, 3))
+    stress = np.zeros((3, 3))
     p = law_vector(law, damping=False)
     if kt_ref is None:
         p[RESCALE] = 0.0  # no reference K_T: no rescale
-    pair_forces(x, H, packing.radii, packing.masses(), ij[:, 0].copy(), ij[:, 1].copy(), img, rprev, ft, ktp, rot,
-                1.0, p, force, torque, fn, ft_total, stress)
+    pi, pj = ij[:, 0].copy(), ij[:, 1].copy()
+    table, code = image_codes(img)
+    a_star, mstar = pair_constants(pi, pj, packing.radii, packing.masses(), np.zeros(n, bool))
+    spring, out = np.vstack([ft.T, ktp]), np.zeros((4, m))
+    pairs = (pi, pj, table, code, a_star, mstar, np.ascontiguousarray(rprev.T), spring, np.zeros((3, m)), out,
+             work_arrays(m))
+    pair_step(x, H, packing.radii, pairs, rot, 1.0, p, force, torque, stress)
+    ft, ktp, fn = spring[:3].T, spring[3].copy(), out[0].copy()
     spin = torque[:, 2].copy() if d == 2 else torque
     return ForceEvaluation(force[:, :d].copy(), spin, fn, ft[:, :d].copy(), ktp, stress[:d, :d] / packing.cell.volume)

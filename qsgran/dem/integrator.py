@@ -7,9 +7,17 @@ velocities v about the affine field, x_dot = v + L x with L = -e_dot
 1. half kick v += dt F / (2m), omega += dt T / (2 I_g);
 2. cell H <- (1 - dt e_dot) H, drift s += dt H^-1 v, rotation increments
    theta = omega dt;
-3. contact forces at the new positions (:func:`qsgran.dem.kernels.pair_forces`)
-   plus a body force (the hook for gravity);
-4. half kick, then the servo sets e_dot for the next step.
+3. contact forces at the new positions (:func:`contact_step`: grain pairs, and
+   the wall when there is one) plus a body force (gravity);
+4. half kick, then the servo sets e_dot for the next step;
+5. optionally (frictionless stages, once the grains touch) the FIRE velocity
+   mixing of Bitzek et al., PRL 97, 170201 (2006): with power P = F.v, if P > 0
+   v <- (1 - alpha) v + alpha |v| F/|F| and, after 5 such steps in a row,
+   dt <- min(1.1 dt, dt_max), alpha <- 0.99 alpha; if P <= 0, v <- 0,
+   dt <- max(dt/2, dt_0), alpha <- 0.1. A frictionless packing at rest is a
+   minimum of its elastic energy plus P V, which FIRE reaches much faster than
+   damped dynamics; it is never used with friction, whose forces depend on the
+   path. Frozen grains (infinite mass) never move.
 
 The SLLOD term -L v of the fluctuating velocity is dropped: it is O(I) relative
 to the accelerations at the strain rates the cap allows.
@@ -18,7 +26,7 @@ import numpy as np
 from numba import njit
 
 from .control import servo_rate
-from .kernels import pair_forces
+from .kernels import K_R, MU, contact_law, pair_geometry, rolling_law, scatter, wall_geometry
 
 
 @njit(cache=True)
@@ -38,6 +46,7 @@ def _positions(s, H, s_ref, x):
 
 @njit(cache=True)
 def _kick(v, w, force, torque, body, inv_mass, inv_moment, half_dt):
+    """v += dt/2 (F + F_body)/m, omega += dt/2 T/I_g (zero inverse mass for frozen grains)."""
     for i in range(v.shape[0]):
         km, ki = half_dt * inv_mass[i], half_dt * inv_moment[i]
         for a in range(3):
@@ -57,18 +66,89 @@ def _drift(s, v, w, H, edot, dt, rot):
     return H_new
 
 
+FIRE_N_MIN, FIRE_INC, FIRE_DEC, FIRE_ALPHA, FIRE_ALPHA_DEC = 5, 1.1, 0.5, 0.1, 0.99
+
+
 @njit(cache=True)
-def advance(grains, pairs, cell, control, p, body, dt, nsteps, skin, rmax, d, out):
+def fire_mix(v, force, body, inv_mass, fire, dt0):
+    """FIRE step 5 on the translational velocities; ``fire`` = (on, dt, alpha, n_positive, dt_max)."""
+    power, vv, ff = 0.0, 0.0, 0.0
+    for i in range(v.shape[0]):
+        if inv_mass[i] == 0.0:
+            continue
+        for a in range(3):
+            f = force[i, a] + body[i, a]
+            power += f * v[i, a]
+            vv += v[i, a] * v[i, a]
+            ff += f * f
+    if power > 0.0:
+        mix = fire[2] * np.sqrt(vv / ff) if ff > 0.0 else 0.0
+        for i in range(v.shape[0]):
+            for a in range(3):
+                v[i, a] = (1.0 - fire[2]) * v[i, a] + mix * (force[i, a] + body[i, a]) * (inv_mass[i] > 0.0)
+        fire[3] += 1.0
+        if fire[3] > FIRE_N_MIN:
+            fire[1] = min(fire[1] * FIRE_INC, fire[4])
+            fire[2] *= FIRE_ALPHA_DEC
+    else:
+        v[:] = 0.0
+        fire[1] = max(fire[1] * FIRE_DEC, dt0)
+        fire[2], fire[3] = FIRE_ALPHA, 0.0
+
+
+@njit(cache=True)
+def pair_step(x, H, radii, pairs, rot, dt, p, force, torque, stress_sum):
+    """Forces of the grain pairs, on zeroed ``force`` and ``torque``; returns (n_contacts, kn_max, bulk_sum).
+
+    pairs : (pi, pj, table, code, a_star, mstar, rprev, spring, roll, out, work), per-pair arrays
+    laid out (3, M) or (4, M) (:mod:`qsgran.dem.kernels`).
+    """
+    pi, pj, table, code, a_star, mstar, rprev, spring, roll, out, work = pairs
+    force[:] = 0.0
+    torque[:] = 0.0
+    pair_geometry(x, H, table, radii, pi, pj, code, rot, rprev, work)
+    counts = contact_law(work, a_star, mstar, spring, p, p[MU], 1.0 / dt, out, stress_sum)
+    if p[K_R] > 0.0:
+        rolling_law(work, a_star, roll, p)
+    scatter(pi, pj, radii, out, work, p[K_R] > 0.0, force, torque)
+    return counts
+
+
+@njit(cache=True)
+def contact_step(x, H, radii, pairs, walls, rot, dt, p, force, torque, stress_sum):
+    """Pair and wall contact forces (integration step 3); returns (n_contacts, kn_max, bulk_sum).
+
+    walls : (wi, wj, a_star, mstar, xprev, spring, roll, out, work, (height, axis, mu, on)), with
+    wj = -1 (the wall takes no force).
+    """
+    nc, kn_max, bulk_sum = pair_step(x, H, radii, pairs, rot, dt, p, force, torque, stress_sum)
+    wi, wj, a_star, mstar, xprev, spring, roll, out, work, scalars = walls
+    height, axis, mu, on = scalars
+    if on == 1.0:
+        wall_geometry(x, radii, wi, height, int(axis), rot, xprev, work)
+        n_wall, kn_wall, _ = contact_law(work, a_star, mstar, spring, p, mu, 1.0 / dt, out, np.zeros((3, 3)))
+        if p[K_R] > 0.0:
+            rolling_law(work, a_star, roll, p)
+        scatter(wi, wj, radii, out, work, p[K_R] > 0.0, force, torque)
+        nc += n_wall
+        kn_max = max(kn_max, kn_wall)
+    return nc, kn_max, bulk_sum
+
+
+@njit(cache=True)
+def advance(grains, pairs, walls, cell, control, p, body, fire, nsteps, skin, rmax, d, out):
     """Run up to ``nsteps`` steps; stop early when the neighbour list must be rebuilt.
 
     Parameters
     ----------
-    grains : tuple (s, v, w, force, torque, radii, mass, moment, s_ref, x, rot)
-    pairs : tuple (pi, pj, image, rprev, ft, ktp, fn, ft_total)
+    grains : tuple (s, v, w, force, torque, radii, mass, inv_mass, inv_moment, s_ref, x, rot)
+    pairs, walls : tuples of :func:`pair_step` and :func:`contact_step`
     cell : tuple (H, H_ref, edot, stress_sum); H and edot updated in place
     control : tuple (stressed, target, rate, scalars) with scalars =
         (pressure, cap, cap_gas, pressure_gas, servo_periods, gas_time, coupled)
-    p : law vector; body : (N, 3) body force; dt : time step
+    p : law vector; body : (N, 3) body force
+    fire : (6,) (on, dt, alpha, n_positive, dt_max, dt_0), in and out; dt is the
+        time step (constant unless FIRE is on)
     skin, rmax : list skin and largest radius (rebuild criterion)
     out : (5,) float array: n_contacts, kn_max, bulk_sum, then (in and out) the
         dense flag and the pressure averaged over ``gas_time`` (exponential
@@ -78,34 +158,37 @@ def advance(grains, pairs, cell, control, p, body, dt, nsteps, skin, rmax, d, ou
     -------
     steps : int
         Steps done.
+    elapsed : float
+        Time integrated.
     rebuild : bool
         True if the grains moved enough that pairs may be missing from the list:
         2 max|u| + |H H_ref^-1 - 1|_F (2 R_max + skin) > skin.
     """
-    s, v, w, force, torque, radii, mass, moment, s_ref, x, rot = grains
-    pi, pj, image, rprev, ft, ktp, fn, ft_total = pairs
+    s, v, w, force, torque, radii, mass, inv_mass, inv_moment, s_ref, x, rot = grains
     H, H_ref, edot, stress_sum = cell
     stressed, target, rate, scalars = control
     pressure, cap, cap_gas, pressure_gas, servo_periods, gas_time, coupled = scalars
     dense, p_avg = out[3], out[4]
-    total_mass = mass.sum()
-    inv_mass, inv_moment = 1.0 / mass, 1.0 / moment
+    total_mass, elapsed = mass.sum(), 0.0
     H_ref_inv = np.linalg.inv(H_ref)
     for step in range(nsteps):
+        dt = fire[1]
         _kick(v, w, force, torque, body, inv_mass, inv_moment, 0.5 * dt)
         H[:, :] = _drift(s, v, w, H, edot, dt, rot)
         worst = _positions(s, H, s_ref, x)
-        nc, kn_max, bulk_sum = pair_forces(x, H, radii, mass, pi, pj, image, rprev, ft, ktp, rot, dt, p,
-                                           force, torque, fn, ft_total, stress_sum)
+        nc, kn_max, bulk_sum = contact_step(x, H, radii, pairs, walls, rot, dt, p, force, torque, stress_sum)
         _kick(v, w, force, torque, body, inv_mass, inv_moment, 0.5 * dt)
+        elapsed += dt
         volume = np.linalg.det(H)
         p_avg += (np.trace(stress_sum) / (d * volume) - p_avg) * min(1.0, dt / gas_time)
         if dense == 0.0 and p_avg >= pressure_gas * pressure:
             dense = 1.0
+        if fire[0] == 1.0 and dense == 1.0:
+            fire_mix(v, force, body, inv_mass, fire, fire[5])
         servo_rate(stress_sum, volume, bulk_sum, total_mass, d, stressed, target, rate, pressure,
                    cap if dense == 1.0 else cap_gas, dense == 0.0, servo_periods, coupled == 1.0, edot)
         out[0], out[1], out[2], out[3], out[4] = nc, kn_max, bulk_sum, dense, p_avg
         strain = np.sqrt(np.sum((H @ H_ref_inv - np.eye(3)) ** 2))
         if 2.0 * worst + strain * (2.0 * rmax + skin) > skin:
-            return step + 1, True
-    return nsteps, False
+            return step + 1, elapsed, True
+    return nsteps, elapsed, False

@@ -17,23 +17,42 @@ Cundall & Strack, Geotechnique 29, 47, 1979; Agnolin & Roux, PRE 76, 061302,
    relative displacement (with l = R it would create h Omega x n, and a spurious
    F_T of order F_N times the angle for Hertz contacts); du_N = du.n (approach
    positive), du_T = du - du_N n;
-3. F_N = max(0, F_N^e(h) + 2 zeta sqrt(m* K_N) du_N/dt);
+3. F_N = max(-F0, F_N^e(h) - F0 + 2 zeta sqrt(m* K_N) du_N/dt), with F0 the
+   adhesion (0 without cohesion; Gilabert, Roux & Castellanos, PRE 75, 011303,
+   2007): a pair in contact resists a pull up to F0 and separates at h = 0;
 4. objective rotation of the stored elastic F_T: projected on the new tangent
    plane (it follows the rolling of n), rotated about n by the mean pivoting
    increment (theta_i + theta_j).n/2, its norm kept;
 5. F_T <- (K_T/K_T,old) F_T if K_T decreased (rescale), F_T += K_T du_T, then
    projected on |F_T| <= mu F_N^e (or mu F_N), as :func:`qsgran.laws.update_tangential`;
-6. f = F_N n + F_T + 2 zeta_t sqrt(m* K_T) du_T/dt on j, -f on i; torques
-   (R_i n) x (-f) on i and (-R_j n) x f on j (methods 5.1 step 7).
+6. rolling resistance (when k_r > 0): the elastic rolling torque on i, made
+   objective like F_T, is incremented by -k_r (theta_i - theta_j)_T and
+   projected on |Gamma| <= mu_r F_N^e (the seed; Gilabert et al. 2007);
+7. f = F_N n + F_T + 2 zeta_t sqrt(m* K_T) du_T/dt on j, -f on i; torques
+   (R_i n) x (-f) + Gamma on i and (-R_j n) x f - Gamma on j (methods 5.1 step 7).
 
-The law enters as a float64 vector built by :func:`law_vector`.
+A plane wall x_{d-1} = height (normal +e_{d-1}) is a grain of infinite radius and
+mass that does not move: :func:`wall_forces` applies the same law with j the
+foot of the perpendicular from the centre of i, a* = 4 R_i, m* = m_i.
+
+The law enters as a float64 vector built by :func:`law_vector`. A force
+evaluation runs in three passes so that the arithmetic of the law vectorises
+(SIMD) on structure-of-arrays data: :func:`pair_geometry` gathers the grains'
+positions and rotations into per-pair arrays (steps 1-2), :func:`contact_law`
+and :func:`rolling_law` apply steps 3-7 to those arrays with selects instead of
+branches, and :func:`scatter` adds the forces and torques on the grains.
+Per-pair arrays are laid out (3, M). The kernels are compiled with
+``fastmath`` (reassociated sums only change the last bits) and numpy's error
+model (no Python exception checks on divisions).
 """
 import numpy as np
 from numba import njit
 
 # Indices in the law vector.
-NORMAL_KIND, NORMAL_K, TANGENTIAL_KIND, TANGENTIAL_K, MU, ON_TOTAL, ZETA, ZETA_T, RESCALE = range(9)
-LAW_SIZE = 9
+(NORMAL_KIND, NORMAL_K, TANGENTIAL_KIND, TANGENTIAL_K, MU, ON_TOTAL, ZETA, ZETA_T, RESCALE, F0, MU_R,
+ K_R) = range(12)
+LAW_SIZE = 12
+FAST = {"cache": True, "fastmath": True, "error_model": "numpy"}
 
 
 def law_vector(law, damping=True):
@@ -59,52 +78,110 @@ def law_vector(law, damping=True):
     p[ZETA] = law.damping.zeta if damping else 0.0
     p[ZETA_T] = law.damping.zeta_t if damping else 0.0
     p[RESCALE] = 1.0 if law.rescale else 0.0
+    adhesion, rolling = getattr(law, "adhesion", None), getattr(law, "rolling", None)
+    p[F0] = 0.0 if adhesion is None else adhesion.f0
+    if rolling is not None:
+        p[MU_R], p[K_R] = rolling.mu_r, rolling.kr
     return p
 
 
-@njit(cache=True)
-def normal_law(h, a_star, p):
-    """Elastic normal force and stiffness (F_N^e, K_N) at deflection h > 0."""
-    if p[NORMAL_KIND] == 1.0:
-        root = np.sqrt(a_star * h)
-        return p[NORMAL_K] / 3.0 * root * h, 0.5 * p[NORMAL_K] * root
-    return p[NORMAL_K] * h, p[NORMAL_K]
+WORK_KEYS = ("normal", "disp", "overlap", "pivot", "dist", "rel_rot", "roll_torque")
 
 
-@njit(cache=True)
-def _objective(ft, c, n0, n1, n2, pivot):
-    """Rotate the stored F_T of pair c into the new tangent plane, then about n."""
-    f0, f1, f2 = ft[c, 0], ft[c, 1], ft[c, 2]
+def work_arrays(m):
+    """Scratch per-pair arrays of one evaluation (:data:`WORK_KEYS` order), laid out (3, M) or (M,)."""
+    shapes = {"normal": (3, m), "disp": (3, m), "overlap": m, "pivot": m, "dist": m, "rel_rot": (3, m),
+              "roll_torque": (3, m)}
+    return tuple(np.zeros(shapes[k]) for k in WORK_KEYS)
+
+
+@njit(inline="always", **FAST)
+def turn(f0, f1, f2, n0, n1, n2, pivot):
+    """Law step 4 for a stored tangential vector f: projected on the plane normal to n,
+    turned by ``pivot`` about n, its norm kept (0 stays 0)."""
     norm2 = f0 * f0 + f1 * f1 + f2 * f2
-    if norm2 == 0.0:
-        return 0.0, 0.0, 0.0
     dot = f0 * n0 + f1 * n1 + f2 * n2
     t0, t1, t2 = f0 - dot * n0, f1 - dot * n1, f2 - dot * n2
     t0, t1, t2 = t0 + pivot * (n1 * t2 - n2 * t1), t1 + pivot * (n2 * t0 - n0 * t2), t2 + pivot * (n0 * t1 - n1 * t0)
     tn2 = t0 * t0 + t1 * t1 + t2 * t2
-    if tn2 == 0.0:
-        return 0.0, 0.0, 0.0
-    scale = np.sqrt(norm2 / tn2)
+    scale = np.sqrt(norm2 / tn2) if tn2 > 0.0 else 0.0
     return t0 * scale, t1 * scale, t2 * scale
 
 
-@njit(cache=True)
-def pair_forces(x, H, radii, mass, pi, pj, image, rprev, ft, ktp, rot, dt, p,
-                force, torque, fn_out, ft_out, stress):
-    """Contact forces of all listed pairs, accumulated on the grains (steps 1-6).
+@njit(**FAST)
+def pair_geometry(x, H, table, radii, pi, pj, code, rot, rprev, work):
+    """Steps 1-2 for every listed pair: n, h, |r|, du (with rotations), the pivoting and relative rotations.
 
-    Parameters
-    ----------
-    x : (N, 3) Cartesian positions; H : (3, 3) cell; radii, mass : (N,)
-    pi, pj : (M,) int64 pair indices; image : (M, 3) float64 image shifts
-    rprev : (M, 3) branch vectors at the previous evaluation (updated in place)
-    ft : (M, 3) elastic tangential forces, ktp : (M,) K_T of the previous
-        evaluation (the spring history, updated in place)
-    rot : (N, 3) rotation increments theta since the previous evaluation
-    dt : float, duration of the increment (for the viscous forces)
-    p : law vector (:func:`law_vector`)
-    force, torque : (N, 3) outputs (zeroed here); fn_out (M,), ft_out (M, 3):
-        F_N and the total F_T; stress : (3, 3) output, sum of f (x) r
+    ``rprev`` (3, M) holds the branch vectors of the previous evaluation and is
+    updated; ``work`` is the tuple of :func:`work_arrays`.
+    """
+    normal, disp, overlap, pivot, dist, rel_rot = work[0], work[1], work[2], work[3], work[4], work[5]
+    shifts = np.zeros((table.shape[0], 3))
+    for k in range(table.shape[0]):
+        for a in range(3):
+            shifts[k, a] = H[a, 0] * table[k, 0] + H[a, 1] * table[k, 1] + H[a, 2] * table[k, 2]
+    for c in range(pi.shape[0]):
+        i, j, k = pi[c], pj[c], code[c]
+        r0 = x[j, 0] - x[i, 0] + shifts[k, 0]
+        r1 = x[j, 1] - x[i, 1] + shifts[k, 1]
+        r2 = x[j, 2] - x[i, 2] + shifts[k, 2]
+        d0, d1, d2 = r0 - rprev[0, c], r1 - rprev[1, c], r2 - rprev[2, c]
+        rprev[0, c], rprev[1, c], rprev[2, c] = r0, r1, r2
+        length = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+        n0, n1, n2 = r0 / length, r1 / length, r2 / length
+        h = radii[i] + radii[j] - length
+        li, lj = radii[i] - 0.5 * h, radii[j] - 0.5 * h
+        w0 = li * rot[i, 0] + lj * rot[j, 0]
+        w1 = li * rot[i, 1] + lj * rot[j, 1]
+        w2 = li * rot[i, 2] + lj * rot[j, 2]
+        normal[0, c], normal[1, c], normal[2, c] = n0, n1, n2
+        disp[0, c], disp[1, c], disp[2, c] = -d0 + w1 * n2 - w2 * n1, -d1 + w2 * n0 - w0 * n2, -d2 + w0 * n1 - w1 * n0
+        overlap[c], dist[c] = h, length
+        pivot[c] = 0.5 * ((rot[i, 0] + rot[j, 0]) * n0 + (rot[i, 1] + rot[j, 1]) * n1 + (rot[i, 2] + rot[j, 2]) * n2)
+        rel_rot[0, c], rel_rot[1, c], rel_rot[2, c] = rot[i, 0] - rot[j, 0], rot[i, 1] - rot[j, 1], rot[i, 2] - rot[j, 2]
+
+
+@njit(**FAST)
+def wall_geometry(x, radii, wi, height, axis, rot, xprev, work):
+    """Steps 1-2 for the grains ``wi`` against the plane x[axis] = height: j is the wall, at rest, n = -e_axis,
+    h = R_i - (x_i,axis - height), du = (x_i - x_i,prev) + l_i theta_i x n; ``xprev`` (3, K) is updated."""
+    normal, disp, overlap, pivot, dist, rel_rot = work[0], work[1], work[2], work[3], work[4], work[5]
+    n = np.zeros(3)
+    n[axis] = -1.0
+    for c in range(wi.shape[0]):
+        i = wi[c]
+        gap = x[i, axis] - height
+        h = radii[i] - gap
+        li = radii[i] - 0.5 * h
+        for a in range(3):
+            normal[a, c] = n[a]
+            rel_rot[a, c] = rot[i, a]
+            disp[a, c] = x[i, a] - xprev[a, c]
+            xprev[a, c] = x[i, a]
+        disp[0, c] += li * (rot[i, 1] * n[2] - rot[i, 2] * n[1])
+        disp[1, c] += li * (rot[i, 2] * n[0] - rot[i, 0] * n[2])
+        disp[2, c] += li * (rot[i, 0] * n[1] - rot[i, 1] * n[0])
+        overlap[c], dist[c], pivot[c] = h, gap, 0.5 * (rot[i, 0] * n[0] + rot[i, 1] * n[1] + rot[i, 2] * n[2])
+
+
+@njit(inline="always", **FAST)
+def elastic_normal(h, a_star, hertz, k_normal):
+    """Step 3's elastic part (F_N^e, K_N) at deflection h >= 0, blended by ``hertz`` in {0, 1}:
+    Hertz F_N^e = (E~/3) sqrt(a* h) h, K_N = (E~/2) sqrt(a* h); linear F_N^e = K_N h."""
+    root = np.sqrt(a_star * h)
+    return (hertz * (k_normal / 3.0 * root * h) + (1.0 - hertz) * (k_normal * h),
+            hertz * (0.5 * k_normal * root) + (1.0 - hertz) * k_normal)
+
+
+@njit(**FAST)
+def contact_law(work, a_star, mstar, spring, p, mu, inv_dt, out, stress):
+    """Steps 3-5 and the forces of step 7 for the pairs of ``work``; open pairs (h <= 0) lose their springs.
+
+    ``spring`` (4, M) holds the elastic F_T (rows 0-2) and K_T (row 3) of the
+    previous evaluation (updated); ``out`` (4, M) receives F_N (row 0) and the
+    total F_T (rows 1-3); ``stress`` (3, 3) = sum f (x) r. The loop has no
+    branches (the law's switches are 0/1 blends) and few distinct arrays, so
+    that it vectorises.
 
     Returns
     -------
@@ -114,91 +191,95 @@ def pair_forces(x, H, radii, mass, pi, pj, image, rprev, ft, ktp, rot, dt, p,
     bulk_sum : float
         sum K_N |r|^2 (Voigt bulk modulus times d^2 V).
     """
-    force[:] = 0.0
-    torque[:] = 0.0
-    stress[:] = 0.0
+    normal, disp, overlap, pivot, dist = work[0], work[1], work[2], work[3], work[4]
+    # law constants as local scalars: the compiler cannot prove that the stores below leave p unchanged
+    hertz, mindlin, rescale, total = p[NORMAL_KIND], p[TANGENTIAL_KIND], p[RESCALE], p[ON_TOTAL]
+    k_normal, k_tangential, f0_adh, zeta, zeta_t = p[NORMAL_K], p[TANGENTIAL_K], p[F0], p[ZETA], p[ZETA_T]
     n_contacts, kn_max, bulk_sum = 0, 0.0, 0.0
     s00, s01, s02, s10, s11, s12, s20, s21, s22 = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    for c in range(pi.shape[0]):
-        i, j = pi[c], pj[c]
-        r0 = x[j, 0] - x[i, 0] + H[0, 0] * image[c, 0] + H[0, 1] * image[c, 1] + H[0, 2] * image[c, 2]
-        r1 = x[j, 1] - x[i, 1] + H[1, 0] * image[c, 0] + H[1, 1] * image[c, 1] + H[1, 2] * image[c, 2]
-        r2 = x[j, 2] - x[i, 2] + H[2, 0] * image[c, 0] + H[2, 1] * image[c, 1] + H[2, 2] * image[c, 2]
-        d0, d1, d2 = r0 - rprev[c, 0], r1 - rprev[c, 1], r2 - rprev[c, 2]
-        rprev[c, 0], rprev[c, 1], rprev[c, 2] = r0, r1, r2
-        dist2 = r0 * r0 + r1 * r1 + r2 * r2
-        ri, rj = radii[i], radii[j]
-        fn_out[c] = 0.0
-        ft_out[c, 0], ft_out[c, 1], ft_out[c, 2] = 0.0, 0.0, 0.0
-        if dist2 >= (ri + rj) * (ri + rj):
-            ft[c, 0], ft[c, 1], ft[c, 2] = 0.0, 0.0, 0.0
-            ktp[c] = 0.0
-            continue
-        dist = np.sqrt(dist2)
-        h = ri + rj - dist
-        inv = 1.0 / dist
-        n0, n1, n2 = r0 * inv, r1 * inv, r2 * inv
-        fne, kn = normal_law(h, 4.0 * ri * rj / (ri + rj), p)
-        kt = p[TANGENTIAL_K] * kn if p[TANGENTIAL_KIND] == 1.0 else p[TANGENTIAL_K]
-        mstar = mass[i] * mass[j] / (mass[i] + mass[j])
-        li, lj = ri - 0.5 * h, rj - 0.5 * h
-        w0 = li * rot[i, 0] + lj * rot[j, 0]
-        w1 = li * rot[i, 1] + lj * rot[j, 1]
-        w2 = li * rot[i, 2] + lj * rot[j, 2]
-        u0, u1, u2 = -d0 + w1 * n2 - w2 * n1, -d1 + w2 * n0 - w0 * n2, -d2 + w0 * n1 - w1 * n0
+    for c in range(overlap.shape[0]):
+        on = overlap[c] > 0.0
+        n0, n1, n2 = normal[0, c], normal[1, c], normal[2, c]
+        fne, kn = elastic_normal(overlap[c] if on else 0.0, a_star[c], hertz, k_normal)
+        kt = mindlin * k_tangential * kn + (1.0 - mindlin) * k_tangential
+        u0, u1, u2 = disp[0, c], disp[1, c], disp[2, c]
         un = u0 * n0 + u1 * n1 + u2 * n2
         u0, u1, u2 = u0 - un * n0, u1 - un * n1, u2 - un * n2
-        fn = fne
-        if p[ZETA] > 0.0:
-            fn += 2.0 * p[ZETA] * np.sqrt(mstar * kn) * un / dt
-        if fn < 0.0:
-            fn = 0.0
-        pivot = 0.5 * ((rot[i, 0] + rot[j, 0]) * n0 + (rot[i, 1] + rot[j, 1]) * n1 + (rot[i, 2] + rot[j, 2]) * n2)
-        t0, t1, t2 = _objective(ft, c, n0, n1, n2, pivot)
-        if p[RESCALE] == 1.0 and kt < ktp[c]:
-            shrink = kt / ktp[c]
-            t0, t1, t2 = t0 * shrink, t1 * shrink, t2 * shrink
-        t0, t1, t2 = t0 + kt * u0, t1 + kt * u1, t2 + kt * u2
-        limit = p[MU] * (fn if p[ON_TOTAL] == 1.0 else fne)
+        root_mk = np.sqrt(mstar[c] * kn)
+        fn = max(fne - f0_adh + 2.0 * zeta * root_mk * un * inv_dt, -f0_adh)
+        t0, t1, t2 = turn(spring[0, c], spring[1, c], spring[2, c], n0, n1, n2, pivot[c])
+        shrink = 1.0 + rescale * (min(kt / max(spring[3, c], 1e-300), 1.0) - 1.0)
+        t0, t1, t2 = t0 * shrink + kt * u0, t1 * shrink + kt * u1, t2 * shrink + kt * u2
+        limit = max(mu * (fne + total * (fn - fne)), 0.0)
         tn2 = t0 * t0 + t1 * t1 + t2 * t2
-        if tn2 > limit * limit:
-            scale = limit / np.sqrt(tn2)
-            t0, t1, t2 = t0 * scale, t1 * scale, t2 * scale
-        ft[c, 0], ft[c, 1], ft[c, 2] = t0, t1, t2
-        ktp[c] = kt
-        if p[ZETA_T] > 0.0:
-            alpha_t = 2.0 * p[ZETA_T] * np.sqrt(mstar * kt) / dt
-            t0, t1, t2 = t0 + alpha_t * u0, t1 + alpha_t * u1, t2 + alpha_t * u2
+        keep = (limit / np.sqrt(tn2) if tn2 > limit * limit else 1.0) if on else 0.0
+        t0, t1, t2 = t0 * keep, t1 * keep, t2 * keep
+        spring[0, c], spring[1, c], spring[2, c], spring[3, c] = t0, t1, t2, kt if on else 0.0
+        ratio = np.sqrt(kt / max(kn, 1e-300))
+        alpha_t = 2.0 * zeta_t * ratio * root_mk * inv_dt if on else 0.0
+        t0, t1, t2 = t0 + alpha_t * u0, t1 + alpha_t * u1, t2 + alpha_t * u2
+        fn = fn if on else 0.0
+        out[0, c], out[1, c], out[2, c], out[3, c] = fn, t0, t1, t2
         f0, f1, f2 = fn * n0 + t0, fn * n1 + t1, fn * n2 + t2
-        fn_out[c] = fn
-        ft_out[c, 0], ft_out[c, 1], ft_out[c, 2] = t0, t1, t2
-        force[j, 0] += f0
-        force[j, 1] += f1
-        force[j, 2] += f2
-        force[i, 0] -= f0
-        force[i, 1] -= f1
-        force[i, 2] -= f2
-        q0, q1, q2 = n1 * f2 - n2 * f1, n2 * f0 - n0 * f2, n0 * f1 - n1 * f0
-        torque[i, 0] -= ri * q0
-        torque[i, 1] -= ri * q1
-        torque[i, 2] -= ri * q2
-        torque[j, 0] -= rj * q0
-        torque[j, 1] -= rj * q1
-        torque[j, 2] -= rj * q2
-        s00 += f0 * r0
-        s01 += f0 * r1
-        s02 += f0 * r2
-        s10 += f1 * r0
-        s11 += f1 * r1
-        s12 += f1 * r2
-        s20 += f2 * r0
-        s21 += f2 * r1
-        s22 += f2 * r2
-        n_contacts += 1
-        if kn > kn_max:
-            kn_max = kn
-        bulk_sum += kn * dist2
+        r0, r1, r2 = n0 * dist[c], n1 * dist[c], n2 * dist[c]
+        s00, s01, s02 = s00 + f0 * r0, s01 + f0 * r1, s02 + f0 * r2
+        s10, s11, s12 = s10 + f1 * r0, s11 + f1 * r1, s12 + f1 * r2
+        s20, s21, s22 = s20 + f2 * r0, s21 + f2 * r1, s22 + f2 * r2
+        n_contacts += 1 if on else 0
+        kn_max = max(kn_max, kn if on else 0.0)
+        bulk_sum += kn * dist[c] * dist[c] if on else 0.0
     stress[0, 0], stress[0, 1], stress[0, 2] = s00, s01, s02
     stress[1, 0], stress[1, 1], stress[1, 2] = s10, s11, s12
     stress[2, 0], stress[2, 1], stress[2, 2] = s20, s21, s22
     return n_contacts, kn_max, bulk_sum
+
+
+@njit(**FAST)
+def rolling_law(work, a_star, roll, p):
+    """Step 6: the elastic rolling torque on i, ``roll`` (3, M) (updated), also copied to ``work``."""
+    normal, overlap, pivot, rel_rot, out = work[0], work[2], work[3], work[5], work[6]
+    kr, mu_r, hertz, k_normal = p[K_R], p[MU_R], p[NORMAL_KIND], p[NORMAL_K]
+    for c in range(overlap.shape[0]):
+        on = overlap[c] > 0.0
+        n0, n1, n2 = normal[0, c], normal[1, c], normal[2, c]
+        g0, g1, g2 = turn(roll[0, c], roll[1, c], roll[2, c], n0, n1, n2, pivot[c])
+        q0, q1, q2 = rel_rot[0, c], rel_rot[1, c], rel_rot[2, c]
+        qn = q0 * n0 + q1 * n1 + q2 * n2
+        g0, g1, g2 = g0 - kr * (q0 - qn * n0), g1 - kr * (q1 - qn * n1), g2 - kr * (q2 - qn * n2)
+        limit = mu_r * elastic_normal(overlap[c] if on else 0.0, a_star[c], hertz, k_normal)[0]
+        gn2 = g0 * g0 + g1 * g1 + g2 * g2
+        keep = (limit / np.sqrt(gn2) if gn2 > limit * limit else 1.0) if on else 0.0
+        g0, g1, g2 = g0 * keep, g1 * keep, g2 * keep
+        roll[0, c], roll[1, c], roll[2, c] = g0, g1, g2
+        out[0, c], out[1, c], out[2, c] = g0, g1, g2
+
+
+@njit(**FAST)
+def scatter(pi, pj, radii, out, work, rolling, force, torque):
+    """Step 7: add f = F_N n + F_T on j and -f on i, the torques (R_i n) x (-f) + Gamma on i and
+    (-R_j n) x f - Gamma on j. A wall contact passes pj < 0 (the wall takes no force)."""
+    normal, roll_torque = work[0], work[6]
+    for c in range(pi.shape[0]):
+        if work[2][c] <= 0.0:  # open pair
+            continue
+        i, j = pi[c], pj[c]
+        n0, n1, n2 = normal[0, c], normal[1, c], normal[2, c]
+        fn = out[0, c]
+        f0, f1, f2 = fn * n0 + out[1, c], fn * n1 + out[2, c], fn * n2 + out[3, c]
+        q0, q1, q2 = n1 * f2 - n2 * f1, n2 * f0 - n0 * f2, n0 * f1 - n1 * f0
+        g0, g1, g2 = (roll_torque[0, c], roll_torque[1, c], roll_torque[2, c]) if rolling else (0.0, 0.0, 0.0)
+        ri = radii[i]
+        force[i, 0] -= f0
+        force[i, 1] -= f1
+        force[i, 2] -= f2
+        torque[i, 0] += g0 - ri * q0
+        torque[i, 1] += g1 - ri * q1
+        torque[i, 2] += g2 - ri * q2
+        if j >= 0:
+            rj = radii[j]
+            force[j, 0] += f0
+            force[j, 1] += f1
+            force[j, 2] += f2
+            torque[j, 0] -= g0 + rj * q0
+            torque[j, 1] -= g1 + rj * q1
+            torque[j, 2] -= g2 + rj * q2

@@ -71,3 +71,41 @@ def carry_history(old_keys, new_keys, old_arrays, fresh_arrays):
     for old, fresh in zip(old_arrays, fresh_arrays):
         fresh[found] = old[where[found]]
     return fresh_arrays
+
+
+def image_codes(image):
+    """Distinct image vectors of the pairs and, per pair, the row of its image.
+
+    Parameters
+    ----------
+    image : (M, 3) float64 integer-valued image shifts
+
+    Returns
+    -------
+    table : (K, 3) float64
+        Distinct rows (K <= 27 for a minimum-image list).
+    code : (M,) int64
+    """
+    if len(image) == 0:
+        return np.zeros((1, 3)), np.zeros(0, dtype=np.int64)
+    table, code = np.unique(image, axis=0, return_inverse=True)
+    return np.ascontiguousarray(table, dtype=np.float64), code.reshape(-1).astype(np.int64)
+
+
+def pair_constants(pi, pj, radii, mass, frozen):
+    """Reduced diameter a* = 4 R_i R_j/(R_i + R_j) and mass m* of each pair.
+
+    m* = m_i m_j/(m_i + m_j), or the mass of the mobile grain when the other one
+    is frozen (infinite mass); the viscous force of a pair of frozen grains does
+    not act on anything.
+    """
+    ri, rj = radii[pi], radii[pj]
+    mi, mj = mass[pi], mass[pj]
+    mstar = np.where(frozen[pi], mj, np.where(frozen[pj], mi, mi * mj / (mi + mj)))
+    return 4.0 * ri * rj / (ri + rj), mstar
+
+
+def wall_list(x, radii, frozen, height, axis, skin):
+    """Mobile grains whose surface is closer than the skin to the wall x[axis] = height (sorted)."""
+    gap = x[:, axis] - radii - height
+    return np.flatnonzero((gap < skin) & ~frozen).astype(np.int64)

@@ -1,0 +1,94 @@
+"""Gravity, a plane bottom wall and frozen grains for the DEM (deposition under gravity).
+
+The last axis is vertical (z in 3D, y in 2D); gravity g >= 0 pulls along
+-e_{d-1}, so the body force on grain i is -m_i g e_{d-1}. A :class:`Wall` is the
+plane x_{d-1} = height with its normal +e_{d-1}, in contact with the grains
+below which it reaches (:func:`qsgran.dem.kernels.wall_forces`). A rough wall is
+made of frozen grains (infinite mass, never moved) laid on it.
+
+The cell stays periodic in every direction: the caller makes it tall enough
+that no pair interacts across its top face, and the engine checks this at each
+neighbour-list build (:func:`check_headroom`).
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..checks import positive
+from ..errors import InputError
+from .neighbours import carry_history, wall_list
+
+
+@dataclass(frozen=True)
+class Wall:
+    """Plane bottom wall x_{d-1} = height.
+
+    Parameters
+    ----------
+    height : float
+        Position of the plane along the vertical axis (reduced units).
+    mu : float, optional
+        Friction coefficient of grain-wall contacts (default: the law's mu;
+        0 is a smooth wall).
+    """
+
+    height: float = 0.0
+    mu: float | None = None
+
+    def __post_init__(self):
+        if not np.isfinite(self.height):
+            raise InputError(f"wall.height: must be finite, got {self.height}")
+        if self.mu is not None:
+            positive(self.mu, "wall.mu", allow_zero=True)
+
+    def to_dict(self):
+        """Plain dict for HDF5 attributes."""
+        return {"height": float(self.height), "mu": None if self.mu is None else float(self.mu)}
+
+    @classmethod
+    def from_dict(cls, spec):
+        """Inverse of :meth:`to_dict` (None for no wall)."""
+        return None if not spec else cls(float(spec["height"]), spec.get("mu"))
+
+
+def gravity_force(mass, g, d):
+    """Body forces (N, 3) of gravity g >= 0 along -e_{d-1}."""
+    g = positive(g, "gravity (g)", allow_zero=True)
+    body = np.zeros((len(mass), 3))
+    body[:, d - 1] = -mass * g
+    return body
+
+
+def empty_wall_state():
+    """Wall-contact arrays of an empty list."""
+    return {"wi": np.zeros(0, dtype=np.int64), "wxprev": np.zeros((0, 3)), "wft": np.zeros((0, 3)),
+            "wktp": np.zeros(0), "wroll": np.zeros((0, 3)), "wfn": np.zeros(0), "wft_total": np.zeros((0, 3))}
+
+
+def rebuild_wall_state(a, x, wall, d, skin):
+    """Relist the grains near the wall, carrying the springs of those listed before.
+
+    Parameters
+    ----------
+    a : dict
+        The engine's arrays (updated in place: ``wi``, ``wxprev`` ... ``wft_total``).
+    x : (N, 3) Cartesian positions; wall : Wall or None; d : dimension; skin : float
+    """
+    if wall is None:
+        a.update(empty_wall_state())
+        return
+    wi = wall_list(x, a["radii"], a["frozen"], wall.height, d - 1, skin)
+    k = len(wi)
+    fresh = [np.zeros((k, 3)), np.zeros(k), np.zeros((k, 3)), np.zeros(k), np.zeros((k, 3))]
+    carried = carry_history(a["wi"], wi, [a["wft"], a["wktp"], a["wroll"], a["wfn"], a["wft_total"]], fresh)
+    a.update(wi=wi, wxprev=x[wi].copy(), wft=carried[0], wktp=carried[1], wroll=carried[2], wfn=carried[3],
+             wft_total=carried[4])
+
+
+def check_headroom(s, radii, H, skin, d):
+    """Raise if a grain is so high (or low) in the cell that pairs could meet across its top face."""
+    margin = 2.0 * (2.0 * radii.max() + skin) / H[d - 1, d - 1]
+    height = s[:, d - 1]
+    if np.any(height < 0.0) or np.any(height >= 1.0 - margin):
+        raise InputError(f"cell: with a wall, every grain must stay below {1.0 - margin:.3f} of the cell height "
+                         f"(highest at {height.max():.3f}, lowest at {height.min():.3f}); make the cell taller")
