@@ -8,11 +8,14 @@ Love-Weber stress of the soft-sphere forces (F_N = h), which are an
 equilibrated, admissible force set: the problem is feasible. The DEM of
 qsgran.dem is not used, to keep the benchmark short.
 
-Timed: minimum-norm forces and the maximum load factor for a deviatoric stress
-increment, with Clarabel's API ('faer' and 'qdldl' KKT solvers). Prints JSON and
-writes bench/results/rigid.json.
+Timed: minimum-norm forces (semismooth Newton, qsgran.rigid.newton, the
+default of the direct method) and the maximum load factor for a deviatoric
+stress increment (Clarabel's API with the given KKT solvers, default 'faer';
+'qdldl' was several times slower). --clarabel-min-norm also times min-norm with
+Clarabel. Each solve records the 1-minute load average at its end (the machine
+is shared). Prints JSON and writes bench/results/rigid.json.
 
-Usage: python bench/rigid.py [--n 4000] [--methods faer,qdldl] [--packing FILE]
+Usage: python bench/rigid.py [--n 4000] [--methods faer] [--packing FILE] [--clarabel-min-norm]
 
 --packing FILE reuses a relaxed packing saved there by an earlier run (qsgran
 HDF5), or saves the new one there.
@@ -72,12 +75,15 @@ def relaxed_packing(n, phi=0.68, seed=1):
     return packing, {"relax_iterations": int(res.nit), "max_grain_force": float(np.abs(res.jac).max())}
 
 
-def timed(problem, direction, method, time_limit):
+def timed(problem, direction, method, time_limit, clarabel_min_norm):
     """Wall times (set-up included) and checks of min-norm and load-factor solves."""
     settings = {"direct_solve_method": method, "time_limit": time_limit}
+    calls = [("min_norm_newton", lambda: solve(problem, "min-norm"))]
+    if clarabel_min_norm:
+        calls.append(("min_norm_clarabel", lambda: solve(problem, "min-norm", settings=settings, newton=False)))
+    calls.append(("load_factor", lambda: load_factor(problem, direction, settings=settings)))
     run = {}
-    for name, call in (("min_norm", lambda: solve(problem, "min-norm", settings=settings)),
-                       ("load_factor", lambda: load_factor(problem, direction, settings=settings))):
+    for name, call in calls:
         t0 = time.perf_counter()
         try:
             s = call()
@@ -87,7 +93,8 @@ def timed(problem, direction, method, time_limit):
         run[name] = {"wall_s": time.perf_counter() - t0, "solver_s": s.solve_s, "iterations": s.iterations,
                      "objective": s.objective, "equilibrium_residual": s.max_equilibrium_residual,
                      "cone_violation": s.max_cone_violation,
-                     "sliding_fraction": float(np.mean(np.linalg.norm(s.ft, axis=1) >= (1 - 1e-6) * 0.3 * s.fn))}
+                     "sliding_fraction": float(np.mean(np.linalg.norm(s.ft, axis=1) >= (1 - 1e-6) * 0.3 * s.fn)),
+                     "load_average_1min": os.getloadavg()[0]}
         print(json.dumps({method: {name: run[name]}}), flush=True)
     return run
 
@@ -95,7 +102,8 @@ def timed(problem, direction, method, time_limit):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--n", type=int, default=4000)
-    parser.add_argument("--methods", default="faer,qdldl")
+    parser.add_argument("--methods", default="faer")
+    parser.add_argument("--clarabel-min-norm", action="store_true", help="also time min-norm with Clarabel")
     parser.add_argument("--time-limit", type=float, default=900.0, help="Clarabel time limit per solve, s")
     parser.add_argument("--packing", help="qsgran HDF5 file to reuse (or to save the new packing in)")
     args = parser.parse_args()
@@ -122,7 +130,8 @@ def main():
     p = np.trace(sigma) / 3
     direction = load_vector(problem.dofs, packing, stress=np.diag([p, -p / 2, -p / 2]))
     for method in args.methods.split(","):
-        run = {"direct_solve_method": method, **timed(problem, direction, method, args.time_limit)}
+        run = {"direct_solve_method": method,
+               **timed(problem, direction, method, args.time_limit, args.clarabel_min_norm)}
         out["runs"].append(run)
         out["load_average_1min"] = os.getloadavg()[0]
         report.write(out, "rigid", echo=False)      # after each method, so that a long run can be stopped

@@ -14,13 +14,16 @@ admissible_set(packing, contacts, mu, stress=..., grain_forces=..., torques=...)
 solve(problem, objective, ..., method="direct") -> RigidSolution
 force_range(problem, functional) -> (min, max) of c . f
 load_factor(problem, direction) -> RigidSolution with lambda* and the collapse mechanism
+with_overlaps(packing, ij, overlaps), homothetic_set(packing, ij, image)
+    -> the kappa -> infinity geometry of a network and its mean-stress problem.
 """
 from .api import force_range, load_factor, solve
+from .geometry import homothetic_set, with_overlaps
 from .mechanism import approach_rates, compatibility
 from .objectives import KINDS, normal_force_functional
 from .problem import AdmissibleSet, admissible_set, find_rattlers, load_vector
 from .solution import RigidSolution, residuals
 
 __all__ = ["AdmissibleSet", "KINDS", "RigidSolution", "admissible_set", "approach_rates", "compatibility",
-           "find_rattlers", "force_range", "load_factor", "load_vector", "normal_force_functional",
-           "residuals", "solve"]
+           "find_rattlers", "force_range", "homothetic_set", "load_factor", "load_vector", "normal_force_functional",
+           "residuals", "solve", "with_overlaps"]

@@ -15,6 +15,10 @@ A^T z = 0, b^T z < 0, z in K*. Its equilibrium part y gives q = -y with
 F_ext . q = -b^T z s_F > 0 and G q = -D z_cone, i.e. every contact opens at a
 rate mu times its slip rate or more: the mechanism the load excites
 (shared/methods.md section 3.3-3.4).
+
+The minimum-norm objective is first solved by the semismooth Newton method of
+:mod:`qsgran.rigid.newton` (same optimum, fewer and cheaper factorisations);
+Clarabel takes over when it does not converge.
 """
 import time
 
@@ -24,6 +28,7 @@ import scipy.sparse as sp
 
 from ..errors import InfeasibleError, InputError, SolverError
 from .mechanism import describe
+from .newton import min_norm
 from .objectives import check_kind, linear_term, physical_objective, quadratic_weights
 from .solution import TOL, RigidSolution, checked, project_to_cones
 
@@ -32,7 +37,7 @@ SETTINGS = {"verbose": False, "tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_f
 
 
 def solve_direct(problem, objective="min-norm", *, stiffness=None, functional=None, direction=None,
-                 settings=None, tol=TOL):
+                 settings=None, tol=TOL, newton=True):
     """Solve one admissible-set problem with Clarabel's Python API.
 
     Parameters
@@ -46,6 +51,10 @@ def solve_direct(problem, objective="min-norm", *, stiffness=None, functional=No
         Clarabel settings overriding :data:`SETTINGS` (e.g. direct_solve_method).
     tol : float
         Admissibility tolerance checked on the returned forces.
+    newton : bool
+        For ``min-norm``, first try the semismooth Newton method of
+        :mod:`qsgran.rigid.newton` (several times faster on large packings);
+        Clarabel is used if it does not converge (e.g. an infeasible load).
 
     Returns
     -------
@@ -63,6 +72,10 @@ def solve_direct(problem, objective="min-norm", *, stiffness=None, functional=No
     red = problem.reduced(extra_loads=extra)
     weights = quadratic_weights(red, objective, stiffness)
     cvec = linear_term(red, objective, functional)
+    if newton and objective == "min-norm":
+        found = _solve_newton(problem, red, weights, tol)
+        if found is not None:
+            return found
     P, q, A, b, cones, m_eq = assemble(red, weights, cvec, direction if extra else None)
     start = time.perf_counter()
     solver = clarabel.DefaultSolver(P, q, A, b, cones, _settings(settings))
@@ -83,6 +96,21 @@ def solve_direct(problem, objective="min-norm", *, stiffness=None, functional=No
     value = physical_objective(objective, f[red.rows], weights, cvec, lam)
     return RigidSolution("optimal", objective, value, f, problem.rows_per_contact, res, cone, elapsed,
                          int(sol.iterations), "direct", lam, mech, problem.dofs)
+
+
+def _solve_newton(problem, red, weights, tol):
+    """Minimum-norm solution by semismooth Newton, or None if it does not converge."""
+    start = time.perf_counter()
+    found = min_norm(red, tol=0.1 * tol)
+    if found is None:
+        return None
+    x, _, iterations = found
+    elapsed = time.perf_counter() - start
+    f = project_to_cones(problem, red.full_forces(x))
+    res, cone = checked(problem, f, problem.load, tol)
+    value = physical_objective("min-norm", f[red.rows], weights, None, None)
+    return RigidSolution("optimal", "min-norm", value, f, problem.rows_per_contact, res, cone, elapsed, iterations,
+                         "direct", dofs=problem.dofs)
 
 
 def assemble(red, weights, cvec, direction):

@@ -49,6 +49,9 @@ class AdmissibleSet:
         vanish and one grain's d rows are dropped as dependent.
     dofs : qsgran.network.DofMap, optional
         The column map of G when built from a packing (see :func:`admissible_set`).
+    geometry : (ndarray (n_kept, d), ndarray (d,)), optional
+        Fractional positions in [0, 1) of the kept grains and the cell widths,
+        for the nested-dissection ordering of :mod:`qsgran.rigid.frontal`.
     """
 
     rigidity: sp.csr_matrix
@@ -57,6 +60,7 @@ class AdmissibleSet:
     rows_per_contact: int
     translations: np.ndarray | None = None
     dofs: object = field(default=None, compare=False)
+    geometry: tuple | None = field(default=None, compare=False)
 
     def __post_init__(self):
         G = sp.csr_matrix(self.rigidity, dtype=np.float64)
@@ -93,7 +97,8 @@ class AdmissibleSet:
 
     def with_load(self, load):
         """The same network and mu under another load vector."""
-        return AdmissibleSet(self.rigidity, load, self.mu, self.rows_per_contact, self.translations, self.dofs)
+        return AdmissibleSet(self.rigidity, load, self.mu, self.rows_per_contact, self.translations, self.dofs,
+                             self.geometry)
 
     def used_rows(self):
         """Row indices of G entering the problem (all rows, or normal rows if mu = 0)."""
@@ -324,7 +329,9 @@ def admissible_set(packing, contacts, mu, stress=None, grain_forces=None, torque
     G, dofs = rigidity_matrix(packing, contacts, frictional=frictional, cell=True, rattlers=removed)
     load = load_vector(dofs, packing, stress, grain_forces, torques)
     translations = np.arange(dofs.translations.stop).reshape(-1, dofs.d)
-    return AdmissibleSet(G, load, mu, dofs.rows_per_contact, translations, dofs)
+    coords = packing.cell.fractional(packing.x[dofs.grains])
+    geometry = (coords - np.floor(coords), packing.cell.widths())
+    return AdmissibleSet(G, load, mu, dofs.rows_per_contact, translations, dofs, geometry)
 
 
 def _loaded_grains(packing, grain_forces, torques):
