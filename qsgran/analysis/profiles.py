@@ -81,9 +81,13 @@ class WallLoad:
 
     @classmethod
     def from_simulation(cls, sim):
-        """The wall contacts of a :class:`qsgran.dem.Simulation` (``sim.wall_forces()``, ``sim.wall.height``)."""
+        """The wall contacts of a :class:`qsgran.dem.Simulation` (``sim.wall_forces()``, ``sim.wall.height``).
+
+        The engine reports a wall contact as a pair grain -> wall with the normal
+        -e_z: its F_T acts on the wall, so the wall's tangential force on the grain is -F_T.
+        """
         out = sim.wall_forces()
-        return cls(out["grain"], out["fn"], out["ft"], sim.wall.height)
+        return cls(out["grain"], out["fn"], -out["ft"], sim.wall.height)
 
     def vectors(self, d):
         """Force vectors F_N e_z + F_T on the grains, shape (k, d)."""

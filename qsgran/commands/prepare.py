@@ -2,6 +2,7 @@
 import time
 
 from ..analysis import connectivity
+from ..deposition import command as deposition
 from ..dem.procedures import Recipe, prepare
 from ..params import Material, Params
 
@@ -11,7 +12,8 @@ HELP = "assemble an isotropic packing (procedures A, B, C, D of the seed) by DEM
 
 def add_arguments(parser):
     """Procedure, size, material and run options."""
-    parser.add_argument("--procedure", choices="ABCD", default="A", help="assembling procedure (default A)")
+    parser.add_argument("--procedure", choices=("A", "B", "C", "D", *deposition.PROCEDURES), default="A",
+                        help="assembling procedure (default A; pluviation and drop deposit under gravity)")
     parser.add_argument("--dim", type=int, default=3, help="2 (disks) or 3 (spheres)")
     parser.add_argument("-n", type=int, default=1000, help="number of grains")
     parser.add_argument("--seed", type=int, default=0, help="random seed of the initial gas")
@@ -32,6 +34,7 @@ def add_arguments(parser):
     parser.add_argument("--checkpoint-every", type=int, default=100_000, help="steps between checkpoints")
     parser.add_argument("--resume", help="checkpoint to resume from (written by an interrupted prepare)")
     parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    deposition.add_arguments(parser)
 
 
 def params_from_args(args):
@@ -58,6 +61,8 @@ def table(sim):
 def run(args):
     """Prepare the packing; the result holds its table and run statistics."""
     params = params_from_args(args)
+    if args.procedure in deposition.PROCEDURES:
+        return deposition.run(args, params)
     recipe = Recipe(args.procedure, params, mu0=args.mu0, polydispersity=args.polydispersity,
                     dilation=args.dilation)
     wall = time.perf_counter()
@@ -70,6 +75,8 @@ def run(args):
 
 def format_text(result):
     """The state's table."""
+    if result["procedure"] in deposition.PROCEDURES:
+        return deposition.format_text(result)
     return "\n".join([f"{result['file']}: procedure {result['procedure']}, d = {result['d']}, "
                       f"N = {result['n_grains']}, seed {result['seed']}, kappa = {result['kappa']:.4g}, "
                       f"{result['steps']} steps in {result['wall_time']:.1f} s",

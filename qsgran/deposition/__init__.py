@@ -8,3 +8,9 @@ height H_p* above the surface and flow rate Q*; the fixed-height drop),
 :mod:`~qsgran.deposition.layers` (2D grain-by-grain deposition and bulk dumping).
 Profiles with height are in :mod:`qsgran.analysis.profiles`.
 """
+from .bed import Bed, bulk_state, deposit_profile, relax, surface
+from .layers import Dump, Grainwise, dump_deposit, grainwise_deposit
+from .pluviation import Rain, rain_deposit
+
+__all__ = ["Bed", "Dump", "Grainwise", "Rain", "bulk_state", "deposit_profile", "dump_deposit",
+           "grainwise_deposit", "rain_deposit", "relax", "surface"]
