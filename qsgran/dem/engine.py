@@ -120,8 +120,8 @@ class Simulation(Observers):
 
     @property
     def fire(self):
-        """True when FIRE relaxes the dense stages (frictionless laws only; module integrator)."""
-        return bool(self.a["fire"][0] == 1.0)
+        """True when FIRE relaxes the end of the compression (frictionless laws only; module integrator)."""
+        return bool(self.a["fire"][0] > 0.0)
 
     @fire.setter
     def fire(self, on):
@@ -186,8 +186,8 @@ class Simulation(Observers):
 
     def _kernel_data(self):
         """Pair and wall tuples of :func:`qsgran.dem.integrator.contact_step`, with the per-pair arrays in
-        the kernels' layout ((3, M) and the packed (4, M) spring and output arrays); hand the returned
-        dict of those arrays to :meth:`_store` after the kernels ran."""
+        the kernels' (3, M) layout; hand the returned dict of those arrays to :meth:`_store` after the
+        kernels ran."""
         a = self.a
         if getattr(self, "_pair_data", None) is None:
             mass = self._derived()[0]
@@ -199,24 +199,24 @@ class Simulation(Observers):
         k = {}
         for prefix, previous in (("", "rprev"), ("w", "wxprev")):
             k[previous] = np.ascontiguousarray(a[previous].T)
-            k[prefix + "spring"] = np.vstack([a[prefix + "ft"].T, a[prefix + "ktp"]])
+            k[prefix + "ft"] = np.ascontiguousarray(a[prefix + "ft"].T)
             k[prefix + "roll"] = np.ascontiguousarray(a[prefix + "roll"].T)
-            k[prefix + "out"] = np.vstack([a[prefix + "fn"], a[prefix + "ft_total"].T])
-        pairs = (a["pi"], a["pj"], table, code, *constants, k["rprev"], k["spring"], k["roll"], k["out"], work)
+        pairs = (a["pi"], a["pj"], table, code, *constants, k["rprev"], k["ft"], a["ktp"], k["roll"], a["fn"], work)
         wall = self.wall
         mu = 0.0 if wall is None else (self.law.mu if wall.mu is None else wall.mu)
         scalars = (0.0 if wall is None else wall.height, float(self.d - 1), mu, 0.0 if wall is None else 1.0)
-        walls = (a["wi"], *wall_constants, k["wxprev"], k["wspring"], k["wroll"], k["wout"], wall_work, scalars)
+        walls = (a["wi"], *wall_constants, k["wxprev"], k["wft"], a["wktp"], k["wroll"], a["wfn"], wall_work, scalars)
         return pairs, walls, k
 
     def _store(self, k):
-        """Copy the kernels' arrays back into the state."""
-        a = self.a
+        """Copy the kernels' arrays back into the state (the total F_T from the work arrays)."""
+        a, work, wall_work = self.a, self._pair_data[2], self._pair_data[4]
         for prefix, previous in (("", "rprev"), ("w", "wxprev")):
             a[previous][:] = k[previous].T
-            a[prefix + "ft"][:], a[prefix + "ktp"][:] = k[prefix + "spring"][:3].T, k[prefix + "spring"][3]
+            a[prefix + "ft"][:] = k[prefix + "ft"].T
             a[prefix + "roll"][:] = k[prefix + "roll"].T
-            a[prefix + "fn"][:], a[prefix + "ft_total"][:] = k[prefix + "out"][0], k[prefix + "out"][1:].T
+        a["ft_total"][:] = work[1].T
+        a["wft_total"][:] = wall_work[1].T
 
     def settle(self):
         """Evaluate the forces at the current positions without moving (no spring increment)."""
@@ -270,7 +270,8 @@ class Simulation(Observers):
         done, elapsed, rebuild = advance(grains, pairs, walls, (a["H"], a["H_ref"], a["edot"], a["stress_sum"]),
                                          (stressed, target, rate, scalars), law_vector(self.law), a["body"], a["fire"],
                                          nsteps, self.skin, a["radii"].max(), self.d, out)
-        self._store(soa)
+        if done:
+            self._store(soa)
         self.step += done
         self.time += elapsed
         if done == 0:
@@ -286,7 +287,7 @@ class Simulation(Observers):
             self.dt = min(self.dt, self.dt_fraction * float(np.sqrt(0.5 * mass.min() / self.kn_max)))
             fire = self.a["fire"]
             fire[4], fire[5] = FIRE_DT_MAX * self.dt, self.dt
-            fire[1] = min(fire[1], fire[4]) if fire[0] == 1.0 else self.dt
+            fire[1] = min(fire[1], fire[4]) if fire[0] == 2.0 else self.dt
 
     def run(self, steps, until_equilibrium=False, check_every=200, checkpoint=None, checkpoint_every=None,
             progress=False, attrs=None):

@@ -105,10 +105,10 @@ def evaluate_forces(packing, law, ij, image, ft_ref=None, kt_ref=None, branch_re
     pi, pj = ij[:, 0].copy(), ij[:, 1].copy()
     table, code = image_codes(img)
     a_star, mstar = pair_constants(pi, pj, packing.radii, packing.masses(), np.zeros(n, bool))
-    spring, out = np.vstack([ft.T, ktp]), np.zeros((4, m))
-    pairs = (pi, pj, table, code, a_star, mstar, np.ascontiguousarray(rprev.T), spring, np.zeros((3, m)), out,
-             work_arrays(m))
+    ft_soa, fn, work = np.ascontiguousarray(ft.T), np.zeros(m), work_arrays(m)
+    pairs = (pi, pj, table, code, a_star, mstar, np.ascontiguousarray(rprev.T), ft_soa, ktp, np.zeros((3, m)), fn,
+             work)
     pair_step(x, H, packing.radii, pairs, rot, 1.0, p, force, torque, stress)
-    ft, ktp, fn = spring[:3].T, spring[3].copy(), out[0].copy()
+    ft = ft_soa.T
     spin = torque[:, 2].copy() if d == 2 else torque
     return ForceEvaluation(force[:, :d].copy(), spin, fn, ft[:, :d].copy(), ktp, stress[:d, :d] / packing.cell.volume)

@@ -10,14 +10,20 @@ velocities v about the affine field, x_dot = v + L x with L = -e_dot
 3. contact forces at the new positions (:func:`contact_step`: grain pairs, and
    the wall when there is one) plus a body force (gravity);
 4. half kick, then the servo sets e_dot for the next step;
-5. optionally (frictionless stages, once the grains touch) the FIRE velocity
-   mixing of Bitzek et al., PRL 97, 170201 (2006): with power P = F.v, if P > 0
-   v <- (1 - alpha) v + alpha |v| F/|F| and, after 5 such steps in a row,
-   dt <- min(1.1 dt, dt_max), alpha <- 0.99 alpha; if P <= 0, v <- 0,
-   dt <- max(dt/2, dt_0), alpha <- 0.1. A frictionless packing at rest is a
-   minimum of its elastic energy plus P V, which FIRE reaches much faster than
-   damped dynamics; it is never used with friction, whose forces depend on the
-   path. Frozen grains (infinite mass) never move.
+5. optionally (frictionless stages, once the compression has brought the mean
+   stress to its target) the FIRE velocity mixing of Bitzek et al., PRL 97,
+   170201 (2006): with power P = F.v, if P > 0 v <- (1 - alpha) v +
+   alpha |v| F/|F| and, after 5 such steps in a row, dt <- min(1.1 dt, dt_max),
+   alpha <- 0.99 alpha; if P <= 0, v <- 0, dt <- max(dt/2, dt_0),
+   alpha <- 0.1. A frictionless packing at rest is a minimum of its elastic
+   energy plus P V; FIRE reaches it much faster than the damped dynamics,
+   whose soft modes (tangential motions, which no viscous force resists
+   without friction) relax very slowly. The compression itself stays dynamic
+   at I <= the cap, since the rate of approach to jamming sets Phi (a FIRE
+   quench from the gas jams about 0.01 looser). Should the packing unjam under
+   FIRE (pressure below ``pressure_gas`` P), the gas cap applies again. FIRE is
+   never used with friction, whose forces depend on the path. Frozen grains
+   (infinite mass) never move.
 
 The SLLOD term -L v of the fluctuating velocity is dropped: it is O(I) relative
 to the accelerations at the strain rates the cap allows.
@@ -26,7 +32,7 @@ import numpy as np
 from numba import njit
 
 from .control import servo_rate
-from .kernels import K_R, MU, contact_law, pair_geometry, rolling_law, scatter, wall_geometry
+from .kernels import K_R, MU, contact_law, pair_geometry, rolling_law, scatter, stiffest, wall_geometry
 
 
 @njit(cache=True)
@@ -67,6 +73,7 @@ def _drift(s, v, w, H, edot, dt, rot):
 
 
 FIRE_N_MIN, FIRE_INC, FIRE_DEC, FIRE_ALPHA, FIRE_ALPHA_DEC = 5, 1.1, 0.5, 0.1, 0.99
+FIRE_ARM = 0.99  # FIRE starts once the mean pressure first reaches this fraction of its target
 
 
 @njit(cache=True)
@@ -100,38 +107,39 @@ def fire_mix(v, force, body, inv_mass, fire, dt0):
 def pair_step(x, H, radii, pairs, rot, dt, p, force, torque, stress_sum):
     """Forces of the grain pairs, on zeroed ``force`` and ``torque``; returns (n_contacts, kn_max, bulk_sum).
 
-    pairs : (pi, pj, table, code, a_star, mstar, rprev, spring, roll, out, work), per-pair arrays
-    laid out (3, M) or (4, M) (:mod:`qsgran.dem.kernels`).
+    pairs : (pi, pj, table, code, a_star, mstar, rprev, ft, ktp, roll, fn, work), per-pair arrays
+    laid out (3, M) (:mod:`qsgran.dem.kernels`); the total F_T ends in ``work[1]``.
     """
-    pi, pj, table, code, a_star, mstar, rprev, spring, roll, out, work = pairs
+    pi, pj, table, code, a_star, mstar, rprev, ft, ktp, roll, fn, work = pairs
+    rolling = p[K_R] > 0.0
     force[:] = 0.0
     torque[:] = 0.0
-    pair_geometry(x, H, table, radii, pi, pj, code, rot, rprev, work)
-    counts = contact_law(work, a_star, mstar, spring, p, p[MU], 1.0 / dt, out, stress_sum)
-    if p[K_R] > 0.0:
+    pair_geometry(x, H, table, radii, pi, pj, code, rot, rprev, work, rolling)
+    n_contacts, bulk_sum = contact_law(work, a_star, mstar, ft, ktp, p, p[MU], 1.0 / dt, fn, stress_sum)
+    if rolling:
         rolling_law(work, a_star, roll, p)
-    scatter(pi, pj, radii, out, work, p[K_R] > 0.0, force, torque)
-    return counts
+    largest = scatter(pi, pj, radii, a_star, fn, work, rolling, force, torque)
+    return int(n_contacts), stiffest(largest, p), bulk_sum
 
 
 @njit(cache=True)
 def contact_step(x, H, radii, pairs, walls, rot, dt, p, force, torque, stress_sum):
     """Pair and wall contact forces (integration step 3); returns (n_contacts, kn_max, bulk_sum).
 
-    walls : (wi, wj, a_star, mstar, xprev, spring, roll, out, work, (height, axis, mu, on)), with
+    walls : (wi, wj, a_star, mstar, xprev, ft, ktp, roll, fn, work, (height, axis, mu, on)), with
     wj = -1 (the wall takes no force).
     """
     nc, kn_max, bulk_sum = pair_step(x, H, radii, pairs, rot, dt, p, force, torque, stress_sum)
-    wi, wj, a_star, mstar, xprev, spring, roll, out, work, scalars = walls
+    wi, wj, a_star, mstar, xprev, ft, ktp, roll, fn, work, scalars = walls
     height, axis, mu, on = scalars
     if on == 1.0:
         wall_geometry(x, radii, wi, height, int(axis), rot, xprev, work)
-        n_wall, kn_wall, _ = contact_law(work, a_star, mstar, spring, p, mu, 1.0 / dt, out, np.zeros((3, 3)))
+        n_wall, _ = contact_law(work, a_star, mstar, ft, ktp, p, mu, 1.0 / dt, fn, np.zeros((3, 3)))
         if p[K_R] > 0.0:
             rolling_law(work, a_star, roll, p)
-        scatter(wi, wj, radii, out, work, p[K_R] > 0.0, force, torque)
-        nc += n_wall
-        kn_max = max(kn_max, kn_wall)
+        largest = scatter(wi, wj, radii, a_star, fn, work, p[K_R] > 0.0, force, torque)
+        nc += int(n_wall)
+        kn_max = max(kn_max, stiffest(largest, p))
     return nc, kn_max, bulk_sum
 
 
@@ -183,10 +191,14 @@ def advance(grains, pairs, walls, cell, control, p, body, fire, nsteps, skin, rm
         p_avg += (np.trace(stress_sum) / (d * volume) - p_avg) * min(1.0, dt / gas_time)
         if dense == 0.0 and p_avg >= pressure_gas * pressure:
             dense = 1.0
-        if fire[0] == 1.0 and dense == 1.0:
+        if fire[0] == 1.0 and dense == 1.0 and p_avg >= FIRE_ARM * pressure:
+            fire[0] = 2.0  # armed: the compression has reached the target pressure
+        relaxing = fire[0] == 2.0
+        if relaxing:
             fire_mix(v, force, body, inv_mass, fire, fire[5])
+        jammed = dense == 1.0 and not (relaxing and p_avg < pressure_gas * pressure)
         servo_rate(stress_sum, volume, bulk_sum, total_mass, d, stressed, target, rate, pressure,
-                   cap if dense == 1.0 else cap_gas, dense == 0.0, servo_periods, coupled == 1.0, edot)
+                   cap if jammed else cap_gas, dense == 0.0, servo_periods, coupled == 1.0, edot)
         out[0], out[1], out[2], out[3], out[4] = nc, kn_max, bulk_sum, dense, p_avg
         strain = np.sqrt(np.sum((H @ H_ref_inv - np.eye(3)) ** 2))
         if 2.0 * worst + strain * (2.0 * rmax + skin) > skin:

@@ -58,6 +58,11 @@ class Recipe:
     agitation_speed, agitation_time : float
         rms speed (in sqrt(aP/m)) given to the grains in C, and the duration of the
         frictionless, undamped collisions (in sqrt(m/(aP))).
+    fire : bool
+        Relax the frictionless compressions by FIRE once the grains touch
+        (:mod:`qsgran.dem.integrator`; default True). The frictionless state at
+        rest is the minimum of the elastic energy plus P V that the damped
+        dynamics also reaches, only much more slowly.
     """
 
     procedure: str
@@ -68,6 +73,7 @@ class Recipe:
     dilation: float = 1.005
     agitation_speed: float = 0.1
     agitation_time: float = 20.0
+    fire: bool = True
 
     def __post_init__(self):
         if self.procedure not in PROCEDURES:
@@ -98,7 +104,7 @@ class Recipe:
         """Attributes of the prepared file."""
         return {"procedure": self.procedure, "mu0": self.friction("mu0"), "polydispersity": self.ratio(),
                 "phi0": self.phi0, "dilation": self.dilation, "agitation_speed": self.agitation_speed,
-                "agitation_time": self.agitation_time, "params": self.params.to_dict()}
+                "agitation_time": self.agitation_time, "fire": self.fire, "params": self.params.to_dict()}
 
 
 def initial_simulation(recipe, n, seed):
@@ -143,8 +149,12 @@ def run_stage(sim, recipe, stage, steps, seed, checkpoint=None, checkpoint_every
     sim.law = recipe.params.contact_law(mu)
     sim.control = CellControl.isotropic(1.0, sim.d, inertia=recipe.params.inertia, coupled=mu == 0.0)
     sim.control = replace(sim.control, **{"inertia_gas": max(sim.control.inertia_gas, recipe.params.inertia)})
-    return sim.run(steps, until_equilibrium=True, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
-                   progress=progress, attrs=attrs)
+    if sim.fire != (mu == 0.0 and recipe.fire):  # a resumed stage keeps its FIRE state
+        sim.fire = mu == 0.0 and recipe.fire
+    report = sim.run(steps, until_equilibrium=True, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
+                     progress=progress, attrs=attrs)
+    sim.fire = False
+    return report
 
 
 def prepare(recipe, n, seed, steps, output=None, checkpoint_every=None, progress=False, resume=None):
