@@ -30,7 +30,7 @@ from scipy.spatial import cKDTree
 from .aggregation import DEFAULT_PHI, aggregate_gas, fractal_dimension, unwrap
 from .analysis.loops import force_indeterminacy, loop_count
 from .checks import as_array, dimension, positive
-from .dem import CellControl, Criterion, Simulation
+from .dem import CellControl, Simulation
 from .errors import ConvergenceError, InputError
 from .laws import Adhesion, ContactLaw, Coulomb, HertzNormal, MindlinTangential, RollingResistance, ViscousDamping
 from .packing import Packing, draw_diameters, granular_gas, unit_ball_volume
@@ -104,6 +104,8 @@ class CohesiveState:
     ----------
     p_star : float
         Reduced pressure P* imposed.
+    pressure : float
+        Measured mean stress tr(sigma)/d, in units F0 / a^(d-1) (equals P* at equilibrium).
     solid_fraction : float
         Phi.
     coordination : float
@@ -121,6 +123,7 @@ class CohesiveState:
     """
 
     p_star: float
+    pressure: float
     solid_fraction: float
     coordination: float
     loops: int
@@ -131,7 +134,7 @@ class CohesiveState:
 
     def to_dict(self):
         """Plain dict for JSON output."""
-        return {"p_star": self.p_star, "solid_fraction": self.solid_fraction, "coordination": self.coordination,
+        return {"p_star": self.p_star, "pressure": self.pressure, "solid_fraction": self.solid_fraction, "coordination": self.coordination,
                 "loops": self.loops, "indeterminacy": self.indeterminacy, "steps": self.steps,
                 "equilibrium": self.equilibrium, **self.residuals}
 
@@ -169,8 +172,8 @@ def gas_start(n, d, phi0=0.3, seed=0, polydispersity=1.4):
     return granular_gas(int(n), dimension(d), phi=phi0, diameters=_diameters(n, seed, polydispersity), seed=seed)
 
 
-def cohesive_simulation(packing, law, p_star, inertia=1e-3, gas_rate=1e-3):
-    """A DEM under isotropic pressure P = P* (units a = m = F0 = 1).
+def cohesive_simulation(packing, law, p_star, criterion=None):
+    """A DEM of cohesive grains in a fixed cell, with its time step set for forces of a few F0.
 
     Parameters
     ----------
@@ -178,27 +181,69 @@ def cohesive_simulation(packing, law, p_star, inertia=1e-3, gas_rate=1e-3):
     law : ContactLaw
         With adhesion (:func:`cohesive_law`).
     p_star : float
-        First reduced pressure.
-    inertia : float
-        Cap on the inertia number I once dense.
-    gas_rate : float
-        Strain rate cap (per T0) while the packing is a gas: the pressure-based
-        cap I sqrt(P) would be very slow at P* << 1.
+        Lowest reduced pressure to come (sets the force scale of the time step).
+    criterion : Criterion, optional
+        Equilibrium thresholds (default :class:`qsgran.dem.Criterion`).
     """
     if law.adhesion is None:
         raise InputError("law: a cohesive simulation needs a law with adhesion (qsgran.cohesion.cohesive_law)")
     p_star = positive(p_star, "p_star (P*)")
-    # time step from contacts carrying a few F0 (force_scale is in units of P a^(d-1) = P* F0)
-    sim = Simulation(packing, law, _control(packing.d, p_star, inertia, gas_rate), force_scale=max(5.0, 3.0 / p_star))
-    sim.dense, sim.p_avg = 0.0, 0.0  # a gas (or one aggregate) until the pressure builds up
-    return sim
+    # force_scale is in units of P a^(d-1) = P* F0: contacts carry a few F0
+    return Simulation(packing, law, CellControl.fixed(packing.d), force_scale=max(5.0, 3.0 / p_star),
+                      criterion=criterion)
 
 
-def _control(d, p_star, inertia, gas_rate):
-    """Isotropic, per-component stress control at P = P* with a fixed gas-phase strain-rate cap."""
-    pressure = positive(p_star, "p_star (P*)")
-    return CellControl.isotropic(pressure, d, inertia=positive(inertia, "inertia"),
-                                 inertia_gas=max(positive(gas_rate, "gas_rate") / np.sqrt(pressure), inertia))
+def compress(sim, p_star, rate=1e-3, steps=2_000_000, chunk=2000):
+    """Compress at an imposed isotropic strain rate until the mean stress reaches P*.
+
+    A gas, or a single aggregate whose images do not touch yet, carries no
+    pressure, and the adhesive stresses (of order F0 per contact) confuse the
+    servo's gas-phase detection at P* << 1; so the cell first shrinks at
+    ``rate`` (per T0, compression positive) until the pressure averaged over T0
+    (``sim.p_avg``) reaches P*.
+
+    Returns
+    -------
+    int
+        Steps done (the budget ``steps`` may run out first: compare ``sim.p_avg`` with P*).
+    """
+    d, p_star = sim.d, positive(p_star, "p_star (P*)")
+    cap = positive(rate, "rate") / np.sqrt(p_star)  # the imposed rate as an inertia-number cap
+    sim.control = CellControl(np.zeros((d, d), bool), np.zeros((d, d)), rate * np.eye(d), pressure=p_star,
+                              inertia=cap, inertia_gas=cap)
+    start = sim.step
+    while sim.step - start < steps and sim.p_avg < p_star:
+        sim.run(min(int(chunk), steps - (sim.step - start)))
+    return sim.step - start
+
+
+def hold(sim, p_star, rate=1e-3, servo_periods=0.1, steps=2_000_000, require=False):
+    """Hold the isotropic pressure P* with the stress servo until equilibrium.
+
+    A loose cohesive network compacts plastically, far more softly than the
+    elastic (Voigt) bulk modulus on which the servo's gain is built
+    (:mod:`qsgran.dem.control`): with the default n_c = 4 sound-crossing times the
+    servo would crawl. ``servo_periods`` = 0.1 (a 40 times larger gain) stays
+    stable in these packings (2D, N = 200, P* = 0.01 to 1); the strain rate is
+    capped at ``rate`` per T0.
+
+    Returns
+    -------
+    dict
+        ``steps`` and ``equilibrium`` (a missed equilibrium is recorded, or raised
+        as :class:`qsgran.errors.ConvergenceError` if ``require``).
+    """
+    p_star = positive(p_star, "p_star (P*)")
+    sim.control = CellControl.isotropic(p_star, sim.d, inertia=positive(rate, "rate") / np.sqrt(p_star),
+                                        servo_periods=servo_periods)
+    sim.dense = 1.0
+    start = sim.step
+    try:
+        return sim.run(steps, until_equilibrium=True)
+    except ConvergenceError:
+        if require:
+            raise
+        return {"steps": sim.step - start, "equilibrium": False}
 
 
 def state_of(sim, p_star, steps, equilibrium, indeterminacy=False):
@@ -207,12 +252,16 @@ def state_of(sim, p_star, steps, equilibrium, indeterminacy=False):
     packing = sim.packing
     loops = loop_count(packing.n, contacts)
     h = force_indeterminacy(packing, contacts).h if indeterminacy else None
-    return CohesiveState(float(p_star), float(packing.solid_fraction), 2.0 * len(contacts) / packing.n,
+    return CohesiveState(float(p_star), sim.pressure, float(packing.solid_fraction), 2.0 * len(contacts) / packing.n,
                          loops.loops, h, int(steps), bool(equilibrium), sim.residuals().to_dict())
 
 
-def consolidate(sim, p_stars, steps, inertia=1e-3, gas_rate=1e-3, indeterminacy=False, require=False):
+def consolidate(sim, p_stars, steps, rate=1e-3, servo_periods=0.1, indeterminacy=False, require=False):
     """Raise the pressure along P*_1 < P*_2 < ..., each step run to equilibrium.
+
+    Each step compresses at the imposed rate up to P* (:func:`compress`), then
+    the stress servo holds P* until the equilibrium criterion is met
+    (:func:`hold`), each within ``steps``.
 
     Parameters
     ----------
@@ -220,10 +269,15 @@ def consolidate(sim, p_stars, steps, inertia=1e-3, gas_rate=1e-3, indeterminacy=
     p_stars : sequence of float
         Increasing reduced pressures.
     steps : int
-        Step budget of each pressure step.
+        Step budget of the compression and of the equilibration of each pressure step.
+    rate : float
+        Strain rate (per T0) of the compression, and cap of the servo's.
+    servo_periods : float
+        n_c of the stress servo (:func:`hold`).
+    indeterminacy : bool
+        Also compute the force indeterminacy h (dense SVD, small N).
     require : bool
-        Raise :class:`qsgran.errors.ConvergenceError` when a step misses
-        equilibrium (default: record it as ``equilibrium=False`` and go on).
+        Raise :class:`qsgran.errors.ConvergenceError` when a step misses equilibrium.
 
     Returns
     -------
@@ -234,19 +288,11 @@ def consolidate(sim, p_stars, steps, inertia=1e-3, gas_rate=1e-3, indeterminacy=
         raise InputError("p_stars: expected positive, strictly increasing reduced pressures, e.g. [0.01, 0.1, 1]")
     states = []
     for p_star in p_stars:
-        sim.control = _control(sim.d, p_star, inertia, gas_rate)
-        report = sim.run(steps, until_equilibrium=True) if require else _run_to_equilibrium(sim, steps)
-        states.append(state_of(sim, p_star, report["steps"], report["equilibrium"], indeterminacy))
+        start = sim.step
+        compress(sim, p_star, rate, steps)
+        report = hold(sim, p_star, rate, servo_periods, steps, require)
+        states.append(state_of(sim, p_star, sim.step - start, report["equilibrium"], indeterminacy))
     return states
-
-
-def _run_to_equilibrium(sim, steps):
-    """Run until the criterion is met or the budget is spent; a missed equilibrium is recorded, not raised."""
-    start = sim.step
-    try:
-        return sim.run(steps, until_equilibrium=True)
-    except ConvergenceError:
-        return {"steps": sim.step - start, "equilibrium": False}
 
 
 @dataclass(frozen=True)
@@ -280,7 +326,8 @@ class Consolidation:
 
 
 def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=None, polydispersity=1.4,
-                     inertia=1e-3, gas_rate=1e-3, indeterminacy=False, fractal_range=(2.0, 8.0)):
+                     rate=1e-3, servo_periods=0.1, criterion=None, indeterminacy=False,
+                     fractal_range=(2.0, 8.0)):
     """Direct compression or aggregation-then-compression, then the consolidation curve.
 
     Parameters
@@ -291,7 +338,7 @@ def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=Non
     p_stars : sequence of float
         Increasing reduced pressures, e.g. (0.01, 0.03, 0.1, 0.3, 1).
     steps : int
-        Step budget of each pressure step.
+        Step budget of the first compression and of each pressure step.
     law : ContactLaw, optional
         Default :func:`cohesive_law`.
     seed : int
@@ -302,8 +349,10 @@ def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=Non
         :func:`qsgran.aggregation.fractal_dimension`).
     polydispersity : float
         a_max / a_min of the uniform diameter distribution.
-    inertia, gas_rate : float
-        See :func:`cohesive_simulation`.
+    rate, servo_periods : float
+        Strain rate (per T0) of the compressions and n_c of the servo (:func:`consolidate`).
+    criterion : Criterion, optional
+        Equilibrium thresholds.
     indeterminacy : bool
         Compute the force indeterminacy h of each state (dense SVD, small N).
     fractal_range : (float, float)
@@ -326,8 +375,10 @@ def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=Non
     else:
         packing = gas_start(n, d, 0.3 if phi0 is None else phi0, seed, polydispersity)
     p_stars = as_array(p_stars, "p_stars", shape=(None,))
-    sim = cohesive_simulation(packing, law, p_stars[0] if len(p_stars) else 1.0, inertia, gas_rate)
-    states = consolidate(sim, p_stars, steps, inertia, gas_rate, indeterminacy)
+    if len(p_stars) == 0:
+        raise InputError("p_stars: expected at least one reduced pressure")
+    sim = cohesive_simulation(packing, law, p_stars[0], criterion)
+    states = consolidate(sim, p_stars, steps, rate, servo_periods, indeterminacy)
     return Consolidation(procedure, states, fractal, n_agg, sim)
 
 
