@@ -8,22 +8,28 @@ Love-Weber stress of the soft-sphere forces (F_N = h), which are an
 equilibrated, admissible force set: the problem is feasible. The DEM of
 qsgran.dem is not used, to keep the benchmark short.
 
-Timed: minimum-norm forces (semismooth Newton, qsgran.rigid.newton, the
-default of the direct method) and the maximum load factor for a deviatoric
-stress increment (Clarabel's API with the given KKT solvers, default 'faer';
-'qdldl' was several times slower). --clarabel-min-norm also times min-norm with
-Clarabel. Each solve records the 1-minute load average at its end (the machine
+Timed: minimum-norm forces (semismooth Newton, qsgran.rigid.newton) and the
+maximum load factor for a deviatoric stress increment (interior point,
+qsgran.rigid.ipm), the defaults of the direct method. --clarabel also times
+both with Clarabel's API and the given KKT solvers (default 'faer'; 'qdldl'
+was several times slower). Each solve records the 1-minute load average at its end (the machine
 is shared). Prints JSON and writes bench/results/rigid.json.
 
-Usage: python bench/rigid.py [--n 4000] [--methods faer] [--packing FILE] [--clarabel-min-norm]
+Usage: python bench/rigid.py [--n 4000] [--methods faer] [--packing FILE] [--clarabel]
 
 --packing FILE reuses a relaxed packing saved there by an earlier run (qsgran
 HDF5), or saves the new one there.
+
+OpenBLAS runs single-threaded unless OPENBLAS_NUM_THREADS is set: on this shared
+2-core machine its threads collapsed under load (the N = 500 load factor took
+100 s with 2 threads against 4 s with 1, at a load average of 5).
 """
 import argparse
 import json
 import os
 import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")      # before numpy is imported
 
 import numpy as np
 from scipy.optimize import minimize
@@ -75,13 +81,14 @@ def relaxed_packing(n, phi=0.68, seed=1):
     return packing, {"relax_iterations": int(res.nit), "max_grain_force": float(np.abs(res.jac).max())}
 
 
-def timed(problem, direction, method, time_limit, clarabel_min_norm):
+def timed(problem, direction, method, time_limit, clarabel):
     """Wall times (set-up included) and checks of min-norm and load-factor solves."""
     settings = {"direct_solve_method": method, "time_limit": time_limit}
-    calls = [("min_norm_newton", lambda: solve(problem, "min-norm"))]
-    if clarabel_min_norm:
-        calls.append(("min_norm_clarabel", lambda: solve(problem, "min-norm", settings=settings, newton=False)))
-    calls.append(("load_factor", lambda: load_factor(problem, direction, settings=settings)))
+    calls = [("min_norm_newton", lambda: solve(problem, "min-norm")),
+             ("load_factor_ipm", lambda: load_factor(problem, direction))]
+    if clarabel:
+        calls += [("min_norm_clarabel", lambda: solve(problem, "min-norm", settings=settings, frontal=False)),
+                  ("load_factor_clarabel", lambda: load_factor(problem, direction, settings=settings, frontal=False))]
     run = {}
     for name, call in calls:
         t0 = time.perf_counter()
@@ -103,7 +110,7 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--n", type=int, default=4000)
     parser.add_argument("--methods", default="faer")
-    parser.add_argument("--clarabel-min-norm", action="store_true", help="also time min-norm with Clarabel")
+    parser.add_argument("--clarabel", action="store_true", help="also time both solves with Clarabel")
     parser.add_argument("--time-limit", type=float, default=900.0, help="Clarabel time limit per solve, s")
     parser.add_argument("--packing", help="qsgran HDF5 file to reuse (or to save the new packing in)")
     args = parser.parse_args()
@@ -131,7 +138,7 @@ def main():
     direction = load_vector(problem.dofs, packing, stress=np.diag([p, -p / 2, -p / 2]))
     for method in args.methods.split(","):
         run = {"direct_solve_method": method,
-               **timed(problem, direction, method, args.time_limit, args.clarabel_min_norm)}
+               **timed(problem, direction, method, args.time_limit, args.clarabel)}
         out["runs"].append(run)
         out["load_average_1min"] = os.getloadavg()[0]
         report.write(out, "rigid", echo=False)      # after each method, so that a long run can be stopped

@@ -49,36 +49,41 @@ def network(sim):
     return ij[order], forces.fn[order]
 
 
-def first_isostatic_packing(d, n, seeds):
-    """The first seed whose frictionless DEM network at kappa = 1e3 is isostatic (and its state)."""
+def kappa_series(d, n, seed):
+    """DEM forces at KAPPAS and the rigid forces on one network, or None if it is not isostatic or changes.
+
+    At kappa = 1e3 near-contacts (gaps < 1e-3) often close and add a redundant contact, and a
+    stiffer relaxation may still open or close one: the claim is about one isostatic network,
+    so such samples are skipped (the caller takes the next seed).
+    """
     params = Params(kappa=KAPPAS[0], mu=0.0, law="linear", d=d, inertia=1e-3)
-    for seed in seeds:
-        sim, _ = prepare(Recipe("D", params), n=n, seed=seed, steps=400000)
-        sim = relaxed(sim.packing, KAPPAS[0], d)
-        ij, fn = network(sim)
-        if len(ij) == d * (len(np.unique(ij)) - 1) + 1:
-            return sim, ij, fn
-    raise AssertionError(f"no isostatic network among seeds {list(seeds)}")
+    sim = relaxed(prepare(Recipe("D", params), n=n, seed=seed, steps=400000)[0].packing, KAPPAS[0], d)
+    ij, fn_soft = network(sim)
+    n_kept = len(np.unique(ij))
+    if len(ij) != d * (n_kept - 1) + 1:
+        return None
+    touching, image = with_overlaps(sim.packing, ij, np.zeros(len(ij)))
+    rigid = homothetic_set(touching, ij, image)
+    # isostatic: N_c = d (N' - 1) + 1 unknowns (translations less a rigid shift, volume) and full rank,
+    # so no self-stress (h = 0, unique forces) and no mechanism
+    assert np.linalg.matrix_rank(rigid.rigidity.toarray()) == len(ij)
+    fn_rigid = solve(rigid, "min-norm").fn
+    fn_dem = [fn_soft]
+    for kappa in KAPPAS[1:]:
+        ij_k, fn_k = network(relaxed(with_overlaps(sim.packing, ij, fn_soft / kappa)[0], kappa, d))
+        if not np.array_equal(ij_k, ij):
+            return None
+        fn_dem.append(fn_k)
+    return fn_dem, fn_rigid
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("d, n", [(2, 30)])
 def test_dem_forces_converge_to_the_isostatic_rigid_forces_like_one_over_kappa(d, n):
-    sim, ij, fn_soft = first_isostatic_packing(d, n, range(1, 11))
-    touching, image = with_overlaps(sim.packing, ij, np.zeros(len(ij)))
-    rigid = homothetic_set(touching, ij, image)
-    n_kept = len(np.unique(ij))
-    # isostatic: N_c = d (N' - 1) + 1 unknowns (translations less a rigid shift, volume) and full rank,
-    # so no self-stress (h = 0) and no mechanism (k = 0)
-    assert len(ij) == d * (n_kept - 1) + 1 == np.linalg.matrix_rank(rigid.rigidity.toarray())
-    fn_rigid = solve(rigid, "min-norm").fn
-    errors = []
-    for kappa in KAPPAS:
-        start = sim.packing if kappa == KAPPAS[0] else with_overlaps(sim.packing, ij, fn_soft / kappa)[0]
-        state = relaxed(start, kappa, d)
-        ij_k, fn_k = network(state)
-        assert np.array_equal(ij_k, ij)                         # the same network at every stiffness
-        errors.append(np.abs(fn_k - fn_rigid).max() / fn_rigid.mean())
+    series = next((s for s in map(lambda seed: kappa_series(d, n, seed), range(1, 16)) if s is not None), None)
+    assert series is not None, "no isostatic network kept at all three stiffnesses among seeds 1-15"
+    fn_dem, fn_rigid = series
+    errors = [np.abs(fn - fn_rigid).max() / fn_rigid.mean() for fn in fn_dem]
     slope = np.polyfit(np.log10(KAPPAS), np.log10(errors), 1)[0]
     last = np.log10(errors[2] / errors[1])
     # error = c1 / kappa + c2 / kappa^2 + ...: fragile isostatic networks have a large second-order

@@ -1,8 +1,8 @@
-"""The semismooth Newton route to minimum-norm forces and its nested-dissection Cholesky.
+"""qsgran's own solvers: semismooth Newton (min-norm), interior point (load factor), frontal Cholesky.
 
 Checked against independent computations: the cone projection's Jacobian against
-finite differences, the frontal factorisation against SuperLU, and the Newton
-optimum against Clarabel's interior point method on the same problems.
+finite differences, the frontal factorisation against SuperLU, and the Newton and
+interior point optima against Clarabel on the same problems.
 """
 from pathlib import Path
 
@@ -13,7 +13,7 @@ import scipy.sparse.linalg as spla
 
 from qsgran import Forces, io
 from qsgran.errors import InfeasibleError
-from qsgran.rigid import AdmissibleSet, admissible_set, newton, solve
+from qsgran.rigid import AdmissibleSet, admissible_set, compatibility, ipm, load_factor, newton, solve
 from qsgran.rigid.frontal import FrontalCholesky
 
 DATA = Path(__file__).parent / "data"
@@ -75,7 +75,7 @@ def test_newton_and_clarabel_find_the_same_minimum_norm_forces(name, mu, monkeyp
     monkeypatch.setattr(newton, "FRONTAL_MIN_ROWS", 0)          # the nested-dissection solver, even when small
     problem = soft_problem(name, mu)
     fast = solve(problem, "min-norm")
-    reference = solve(problem, "min-norm", newton=False)
+    reference = solve(problem, "min-norm", frontal=False)
     assert fast.iterations > 0 and fast.max_equilibrium_residual <= 1e-9 and fast.max_cone_violation <= 1e-9
     # the objective is strictly convex: one minimiser. Clarabel's gap 1e-10 bounds the objective error
     # by ~1e-10 relative and the force error by ~sqrt(1e-10) = 1e-5 of the force scale.
@@ -91,3 +91,24 @@ def test_infeasible_min_norm_falls_back_and_raises_with_the_mechanism():
     with pytest.raises(InfeasibleError) as err:
         solve(problem, "min-norm")
     assert err.value.mechanism is not None
+
+
+@pytest.mark.parametrize("name, mu", [("rigid_soft_3d.h5", 0.0), ("rigid_soft_3d.h5", 0.3),
+                                      pytest.param("soft500.h5", 0.3, marks=pytest.mark.slow)])
+def test_interior_point_load_factor_matches_clarabel(name, mu, monkeypatch):
+    """lambda* for a deviatoric increment: qsgran's IPM against Clarabel; the mechanism does no net work."""
+    monkeypatch.setattr(newton, "FRONTAL_MIN_ROWS", 0)
+    problem = soft_problem(name, mu)
+    diagonal = problem.dofs.strain.start + np.arange(3)         # V sigma_xx, V sigma_yy, V sigma_zz
+    direction = np.zeros_like(problem.load)
+    direction[diagonal] = problem.load[diagonal].mean() * np.array([1.0, -0.5, -0.5])
+    assert ipm.load_factor(problem.reduced(extra_loads=(direction,)), direction) is not None   # no fallback
+    fast = load_factor(problem, direction)
+    reference = load_factor(problem, direction, frontal=False)
+    # both stop at duality gaps ~1e-10; Clarabel's lambda was seen 1e-7 below an admissible one
+    assert fast.load_factor == pytest.approx(reference.load_factor, rel=1e-6)
+    assert fast.max_equilibrium_residual <= 1e-9 and fast.max_cone_violation <= 1e-9
+    q = fast.mechanism
+    work, violation = compatibility(problem.with_load(problem.load + fast.load_factor * direction), q)
+    assert direction @ q == pytest.approx(1.0)
+    assert abs(work) <= 1e-8 and violation <= 1e-6      # opens at >= mu x slip rate, no net power

@@ -140,7 +140,7 @@ def test_bad_inputs_raise_clear_errors():
 def test_solver_failure_raises_with_status():
     problem = block(3, 0.3, 0.1)
     with pytest.raises(SolverError, match="MaxIterations"):
-        solve(problem, "min-norm", settings={"max_iter": 1}, newton=False)
+        solve(problem, "min-norm", settings={"max_iter": 1}, frontal=False)
 
 
 def test_inadmissible_forces_are_refused():

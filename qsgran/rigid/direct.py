@@ -16,9 +16,11 @@ F_ext . q = -b^T z s_F > 0 and G q = -D z_cone, i.e. every contact opens at a
 rate mu times its slip rate or more: the mechanism the load excites
 (shared/methods.md section 3.3-3.4).
 
-The minimum-norm objective is first solved by the semismooth Newton method of
-:mod:`qsgran.rigid.newton` (same optimum, fewer and cheaper factorisations);
-Clarabel takes over when it does not converge.
+The minimum-norm and load-factor objectives are first solved by qsgran's own
+semismooth Newton (:mod:`qsgran.rigid.newton`) and interior point
+(:mod:`qsgran.rigid.ipm`) methods, whose nested-dissection factorisations are
+cheaper than Clarabel's on large packings; Clarabel takes over when they do not
+converge.
 """
 import time
 
@@ -28,6 +30,7 @@ import scipy.sparse as sp
 
 from ..errors import InfeasibleError, InputError, SolverError
 from .mechanism import describe
+from .ipm import load_factor as ipm_load_factor
 from .newton import min_norm
 from .objectives import check_kind, linear_term, physical_objective, quadratic_weights
 from .solution import TOL, RigidSolution, checked, project_to_cones
@@ -37,7 +40,7 @@ SETTINGS = {"verbose": False, "tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_f
 
 
 def solve_direct(problem, objective="min-norm", *, stiffness=None, functional=None, direction=None,
-                 settings=None, tol=TOL, newton=True):
+                 settings=None, tol=TOL, frontal=True):
     """Solve one admissible-set problem with Clarabel's Python API.
 
     Parameters
@@ -51,10 +54,13 @@ def solve_direct(problem, objective="min-norm", *, stiffness=None, functional=No
         Clarabel settings overriding :data:`SETTINGS` (e.g. direct_solve_method).
     tol : float
         Admissibility tolerance checked on the returned forces.
-    newton : bool
-        For ``min-norm``, first try the semismooth Newton method of
-        :mod:`qsgran.rigid.newton` (several times faster on large packings);
-        Clarabel is used if it does not converge (e.g. an infeasible load).
+    frontal : bool
+        First try qsgran's own solvers, whose Newton systems are factorised on the
+        nested-dissection tree (:mod:`qsgran.rigid.frontal`; several times faster
+        than Clarabel on large packings): the semismooth Newton method of
+        :mod:`qsgran.rigid.newton` for ``min-norm`` and the interior point method
+        of :mod:`qsgran.rigid.ipm` for ``load-factor``. Clarabel is used if they
+        do not converge (e.g. an infeasible load, whose mechanism it returns).
 
     Returns
     -------
@@ -72,8 +78,12 @@ def solve_direct(problem, objective="min-norm", *, stiffness=None, functional=No
     red = problem.reduced(extra_loads=extra)
     weights = quadratic_weights(red, objective, stiffness)
     cvec = linear_term(red, objective, functional)
-    if newton and objective == "min-norm":
+    if frontal and objective == "min-norm":
         found = _solve_newton(problem, red, weights, tol)
+        if found is not None:
+            return found
+    if frontal and extra:
+        found = _solve_ipm(problem, red, direction, tol)
         if found is not None:
             return found
     P, q, A, b, cones, m_eq = assemble(red, weights, cvec, direction if extra else None)
@@ -111,6 +121,24 @@ def _solve_newton(problem, red, weights, tol):
     value = physical_objective("min-norm", f[red.rows], weights, None, None)
     return RigidSolution("optimal", "min-norm", value, f, problem.rows_per_contact, res, cone, elapsed, iterations,
                          "direct", dofs=problem.dofs)
+
+
+def _solve_ipm(problem, red, direction, tol):
+    """Maximum load factor by the interior point method of :mod:`qsgran.rigid.ipm`, or None."""
+    start = time.perf_counter()
+    found = ipm_load_factor(red, direction)
+    if found is None:
+        return None
+    x, lam, y, iterations = found
+    elapsed = time.perf_counter() - start
+    direction = np.asarray(direction, dtype=float)
+    f = project_to_cones(problem, red.full_forces(x))
+    reference = max(np.abs(problem.load).max(), np.abs(direction).max())
+    res, cone = checked(problem, f, problem.load + lam * direction, tol, reference)
+    mech = red.full_mechanism(y)
+    mech = mech / (direction @ mech)
+    return RigidSolution("optimal", "load-factor", float(lam), f, problem.rows_per_contact, res, cone, elapsed,
+                         iterations, "direct", float(lam), mech, problem.dofs)
 
 
 def assemble(red, weights, cvec, direction):
