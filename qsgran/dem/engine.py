@@ -63,7 +63,10 @@ class Simulation(Observers):
     skin : float
         Verlet skin delta_s (default 0.15 mean diameters).
     dt_fraction : float
-        dt = dt_fraction sqrt(m*_min / K_N) at the stiffest contact (default 0.1).
+        dt = dt_fraction sqrt(m*_min / K_N) at the stiffest contact (default 0.1). The nominal
+        step takes K_N at the force ``force_scale``; ``dt_growth`` (attribute, default 1) lets the
+        step grow up to that factor times the nominal one while the contacts are softer (loose
+        packings far below the target pressure).
     force_scale : float
         Largest contact force expected, in units of P a^(d-1): it sets the
         Hertz K_N of the initial time step (default 5).
@@ -101,7 +104,8 @@ class Simulation(Observers):
         self.n_contacts, self.kn_max, self.bulk_sum = 0, 0.0, 0.0
         self._inertia = None
         self.gravity = gravity
-        self.dt = self._time_step(self._derived()[0], force_scale)
+        self.dt = self.dt_nominal = self._time_step(self._derived()[0], force_scale)
+        self.dt_growth = 1.0
         self.a["fire"] = np.array([0.0, self.dt, 0.1, 0.0, FIRE_DT_MAX * self.dt, self.dt])
         self._rebuild(fresh=True)
         self.settle()
@@ -280,14 +284,25 @@ class Simulation(Observers):
         return done, rebuild
 
     def _adapt_time_step(self):
-        """Shorten dt if a contact became stiffer than the initial estimate (at list rebuilds only,
-        so that the trajectory does not depend on how a run is split)."""
-        if self.kn_max > 0:
-            mass = self._derived()[0]
-            self.dt = min(self.dt, self.dt_fraction * float(np.sqrt(0.5 * mass.min() / self.kn_max)))
-            fire = self.a["fire"]
-            fire[4], fire[5] = FIRE_DT_MAX * self.dt, self.dt
-            fire[1] = min(fire[1], fire[4]) if fire[0] == 2.0 else self.dt
+        """dt = dt_fraction sqrt(m*_min / K_N,max) at the stiffest contact present, bounded by ``dt_growth``
+        times the nominal step (set by the target pressure). Done at list rebuilds only, so that the
+        trajectory does not depend on how a run is split."""
+        mass = self._derived()[0]
+        stiff = self.dt_fraction * float(np.sqrt(0.5 * mass.min() / self.kn_max)) if self.kn_max > 0 else np.inf
+        self.dt = min(self.dt_growth * self.dt_nominal, stiff) if self.dt_growth > 1.0 else min(self.dt, stiff)
+
+    @property
+    def dt(self):
+        """The time step; FIRE, once armed, varies its own step between dt and 3 dt."""
+        return self._dt
+
+    @dt.setter
+    def dt(self, value):
+        self._dt = float(value)
+        fire = self.a.get("fire") if hasattr(self, "a") else None
+        if fire is not None:
+            fire[4], fire[5] = FIRE_DT_MAX * self._dt, self._dt
+            fire[1] = min(fire[1], fire[4]) if fire[0] == 2.0 else self._dt
 
     def run(self, steps, until_equilibrium=False, check_every=200, checkpoint=None, checkpoint_every=None,
             progress=False, attrs=None):
@@ -381,7 +396,8 @@ class Simulation(Observers):
     # ----------------------------------------------------------- persistence
     def state_dict(self):
         """The ``/dem`` group: every array and scalar needed to resume."""
-        attrs = {"step": self.step, "time": self.time, "dt": self.dt, "dense": self.dense, "p_avg": self.p_avg,
+        attrs = {"step": self.step, "time": self.time, "dt": self.dt, "dt_nominal": self.dt_nominal,
+                 "dt_growth": self.dt_growth, "dense": self.dense, "p_avg": self.p_avg,
                  "d": self.d,
                  "skin": self.skin, "dt_fraction": self.dt_fraction, "n_contacts": self.n_contacts,
                  "kn_max": self.kn_max, "bulk_sum": self.bulk_sum, "law": self.law.to_dict(),
@@ -411,6 +427,7 @@ class Simulation(Observers):
         self.wall, self._gravity = Wall.from_dict(at.get("wall")), float(at.get("gravity", 0.0))
         self.a = {k: np.array(dem[k]) for k in STATE_ARRAYS if k in dem}
         self.step, self.time, self.dt = int(at["step"]), float(at["time"]), float(at["dt"])
+        self.dt_nominal, self.dt_growth = float(at.get("dt_nominal", self.dt)), float(at.get("dt_growth", 1.0))
         _default_state(self.a, self.dt)
         self.dense, self.p_avg = float(at["dense"]), float(at["p_avg"])
         self.n_contacts, self.kn_max, self.bulk_sum = int(at["n_contacts"]), float(at["kn_max"]), float(at["bulk_sum"])

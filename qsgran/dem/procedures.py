@@ -35,6 +35,7 @@ PROCEDURES = {"A": [("compress", "mu0"), ("compress", "mu")],
               "C": [("compress", "mu0"), ("agitate", None), ("compress", "mu")],
               "D": [("compress", "mu")]}
 DEFAULT_MU0 = {"A": 0.0, "B": 0.02, "C": 0.0, "D": None}
+DT_GROWTH = 3.0  # compressions: dt up to 3x the nominal step while the contacts are soft (Simulation.dt_growth)
 
 
 @dataclass(frozen=True)
@@ -141,6 +142,7 @@ def run_stage(sim, recipe, stage, steps, seed, checkpoint=None, checkpoint_every
     kind, which = PROCEDURES[recipe.procedure][stage]
     attrs = {**(attrs or {}), "stage": stage}
     if kind == "agitate":  # short: no checkpoint inside, it restarts from its beginning
+        sim.dt_growth, sim.dt = 1.0, sim.dt_nominal  # undamped collisions at the nominal step
         report = sim.run(agitate(sim, recipe, seed), progress=progress)
         sim.control = CellControl.isotropic(1.0, sim.d, inertia=recipe.params.inertia)
         sim.dense, sim.p_avg = 0.0, 0.0
@@ -151,6 +153,7 @@ def run_stage(sim, recipe, stage, steps, seed, checkpoint=None, checkpoint_every
     sim.control = replace(sim.control, **{"inertia_gas": max(sim.control.inertia_gas, recipe.params.inertia)})
     if sim.fire != (mu == 0.0 and recipe.fire):  # a resumed stage keeps its FIRE state
         sim.fire = mu == 0.0 and recipe.fire
+    sim.dt_growth = DT_GROWTH
     report = sim.run(steps, until_equilibrium=True, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
                      progress=progress, attrs=attrs)
     sim.fire = False
