@@ -399,6 +399,23 @@ def periodic_mass_radius(packing, r):
     return tree.count_neighbors(tree, r) / packing.n
 
 
+def loose_structure(packing, r_min=1.5, r_max=5.0, n_r=12):
+    """Mass-radius fractal dimension of a (compressed) packing and its blob size.
+
+    Fits log M(r) = log A + d_F log r on [r_min, r_max] with the periodic counts of
+    :func:`periodic_mass_radius`, and returns the crossover :func:`blob_size`
+    of the fit (infinite when d_F >= d: no fractal range).
+
+    Returns
+    -------
+    dimension_f, prefactor, xi : float
+    """
+    r = np.geomspace(positive(r_min, "r_min"), positive(r_max, "r_max"), int(n_r))
+    slope, intercept = np.polyfit(np.log(r), np.log(periodic_mass_radius(packing, r)), 1)
+    xi = blob_size(np.exp(intercept), slope, packing) if slope < packing.d else float("inf")
+    return float(slope), float(np.exp(intercept)), xi
+
+
 def blob_size(prefactor, dimension_f, packing):
     """Crossover length xi where the fractal mass A r^d_F meets the mean mass n V_d r^d.
 

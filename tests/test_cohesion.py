@@ -84,3 +84,19 @@ def test_bad_cohesive_input():
         prepare_cohesive("sieve", 10, 2, [0.01], 10)
     with pytest.raises(InputError, match="p_stars"):
         consolidate(None, [0.1, 0.01], 10)
+
+
+def test_loose_structure_of_a_lattice_and_of_an_aggregate():
+    from qsgran.aggregation import aggregate_gas
+    from qsgran.cohesion import loose_structure
+
+    side = 20
+    x = np.stack(np.meshgrid(np.arange(side), np.arange(side), indexing="ij"), -1).reshape(-1, 2) + 0.5
+    lattice = Packing(x, np.full(len(x), 0.5), Cell.cube(float(side), 2))
+    # compact: Gauss-circle counts over [1.5, 5] (9 to 81 points) give a slope near 2 (1.96)
+    # (lattice steps move it by ~0.1 over this short range)
+    d_f, _, xi = loose_structure(lattice)
+    assert d_f == pytest.approx(2.0, abs=0.15)
+    # an aggregate in its periodic cell: fractal at small r, with a finite crossover
+    d_f, prefactor, xi = loose_structure(aggregate_gas(300, 2, seed=0).packing, 2.0, 8.0)
+    assert 1.3 < d_f < 1.8 and np.isfinite(xi) and xi > 8.0
