@@ -9,7 +9,7 @@ from qsgran import Cell, InputError, Packing, io
 from qsgran.analysis.profiles import WallLoad, slab_edges, stress_profile
 from qsgran.cli import main
 from qsgran.dem import Simulation, Wall
-from qsgran.deposition import Bed, Dump, Rain, dump_deposit, rain_deposit
+from qsgran.deposition import Bed, Dump, Grainwise, Rain, dump_deposit, grainwise_deposit, rain_deposit
 from qsgran.laws import from_name
 from qsgran.params import Params
 
@@ -167,3 +167,23 @@ def test_prepare_pluviation_from_the_command_line(tmp_path, capsys):
     assert record.attrs["procedure"] == "pluviation" and record.packing.n == result["n_grains"] + result["frozen"]
     assert main([*args[:-1], str(tmp_path / "bad.h5"), "--Q-star", "-1"]) == 2
     assert "Q_star" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_grainwise_deposit_rests_and_dump_snapshots_keep_every_grain():
+    bed = Bed(Params(kappa=1000.0, mu=0.3, zeta=0.5, law="linear", d=2), width=4.0, wall="rough")
+    sim, report = grainwise_deposit(Grainwise(bed), 8, seed=3, steps=400_000)
+    assert report["equilibrium"] and report["released"] == 8
+    packing, (contacts, forces) = sim.packing, sim.contacts_and_forces()
+    free = ~sim.a["frozen"]
+    edges = slab_edges(bed.floor, float(packing.x[free, -1].max()), 1.0)
+    sigma_v = stress_profile(packing, contacts, forces, edges, WallLoad.from_simulation(sim))[:, -1, -1]
+    np.testing.assert_allclose(sigma_v, _carried(packing, sim.gravity, edges, free), rtol=0,
+                               atol=_residual_bound(sim) + 1e-12)
+    sim, report = dump_deposit(Dump(bed, phi0=0.3), 16, seed=3, steps=400_000, snapshot_every=0.5)
+    snaps = report["snapshots"]
+    assert report["equilibrium"] and len(snaps["time"]) >= 4 and np.all(np.diff(snaps["time"]) > 0)
+    # every snapshot's slabs hold all the grains (none left the slabs): the solid volume is conserved
+    volume = sim.packing.grain_volumes().sum()
+    widths = np.diff(snaps["edges"]) * bed.width
+    np.testing.assert_allclose([np.dot(phi, widths) for phi in snaps["phi"]], volume, rtol=1e-12)

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..analysis.profiles import slab_edges, solid_fraction_profile
 from ..checks import positive
 from ..errors import ConvergenceError, InputError
 from .bed import Bed, advance, at_rest, relax, surface
@@ -148,13 +149,25 @@ def _settle_grain(sim, recipe, g, budget, index):
                            "raise steps_per_grain or rest_speed")
 
 
-def dump_deposit(recipe, n, seed, steps, progress=False):
+def dump_deposit(recipe, n, seed, steps, snapshot_every=None, progress=False):
     """Release n grains at once from a loose random arrangement; run to rest.
+
+    Parameters
+    ----------
+    recipe : Dump
+    n, seed : int
+    steps : int
+        Step budget of the final relaxation.
+    snapshot_every : float, optional
+        Record Phi(z) in slabs of one diameter every this time (in sqrt(a/g))
+        during the fall and the impact (twice the free-fall time of the top),
+        to follow the compaction wave.
 
     Returns
     -------
     sim : Simulation
     report : dict
+        With ``snapshots`` (times in sqrt(a/g), slab edges, Phi per slab) when asked.
     """
     bed, d = recipe.bed, recipe.bed.d
     if int(n) < 2:
@@ -170,11 +183,28 @@ def dump_deposit(recipe, n, seed, steps, progress=False):
     if len(x) < len(radii):
         raise InputError(f"phi0: only {len(x)} of {n} grains found room in the loose arrangement; lower phi0")
     wall = time.perf_counter()
-    speed = np.sqrt(2.0 * g * (top - bed.floor))
-    sim = bed.start(x, radii, radii.max(), top, g, speed, rng)
+    sim = bed.start(x, radii, radii.max(), top, g, np.sqrt(2.0 * g * (top - bed.floor)), rng)
     if progress:
         print(f"dump: {n} grains from {base:.2f} to {top:.2f} a", file=sys.stderr, flush=True)
-    advance(sim, np.sqrt(2.0 * (top - bed.floor) / g))
+    fall = np.sqrt(2.0 * (top - bed.floor) / g)
+    report = {"gravity": g, "released": int(n)}
+    if snapshot_every is None:
+        advance(sim, fall)
+    else:
+        report["snapshots"] = _snapshots(sim, 2.0 * fall, positive(snapshot_every, "snapshot_every") / np.sqrt(g),
+                                         slab_edges(0.0, top, 1.0))
     final = relax(sim, steps)
-    return sim, {"gravity": g, "released": int(n), "steps": sim.step, "relax_steps": final["steps"],
-                 "equilibrium": final["equilibrium"], "wall_time": time.perf_counter() - wall}
+    return sim, {**report, "steps": sim.step, "relax_steps": final["steps"], "equilibrium": final["equilibrium"],
+                 "wall_time": time.perf_counter() - wall}
+
+
+def _snapshots(sim, duration, every, edges):
+    """Phi(z) every ``every`` over ``duration``; times in sqrt(a/g)."""
+    scale = np.sqrt(sim.gravity)
+    times, phis = [], []
+    start = sim.time
+    while sim.time - start < duration:
+        advance(sim, every)
+        times.append((sim.time - start) * scale)
+        phis.append(solid_fraction_profile(sim.packing, edges).tolist())
+    return {"time": times, "edges": edges.tolist(), "phi": phis}
