@@ -81,6 +81,13 @@ def relaxed_packing(n, phi=0.68, seed=1):
     return packing, {"relax_iterations": int(res.nit), "max_grain_force": float(np.abs(res.jac).max())}
 
 
+def mobilisation(s, mu=0.3):
+    """Fractions of contacts open (F_N = 0) and sliding (|F_T| = mu F_N > 0), within 1e-6 relative."""
+    closed = s.fn > 1e-6 * s.fn.mean()
+    sliding = closed & (np.linalg.norm(s.ft, axis=1) >= (1 - 1e-6) * mu * s.fn)
+    return {"open_fraction": float(np.mean(~closed)), "sliding_fraction": float(np.mean(sliding))}
+
+
 def timed(problem, direction, method, time_limit, clarabel):
     """Wall times (set-up included) and checks of min-norm and load-factor solves."""
     settings = {"direct_solve_method": method, "time_limit": time_limit}
@@ -100,7 +107,7 @@ def timed(problem, direction, method, time_limit, clarabel):
         run[name] = {"wall_s": time.perf_counter() - t0, "solver_s": s.solve_s, "iterations": s.iterations,
                      "objective": s.objective, "equilibrium_residual": s.max_equilibrium_residual,
                      "cone_violation": s.max_cone_violation,
-                     "sliding_fraction": float(np.mean(np.linalg.norm(s.ft, axis=1) >= (1 - 1e-6) * 0.3 * s.fn)),
+                     **mobilisation(s),
                      "load_average_1min": os.getloadavg()[0]}
         print(json.dumps({method: {name: run[name]}}), flush=True)
     return run

@@ -27,6 +27,7 @@ from ..errors import SolverError
 from .newton import _linear_solver
 
 MAX_ITER = 60
+STALL = 10                   # give up when the worst residual has not halved in this many iterations
 
 
 def load_factor(red, direction, tol=1e-10, max_iter=MAX_ITER):
@@ -46,13 +47,17 @@ def load_factor(red, direction, tol=1e-10, max_iter=MAX_ITER):
     u, z = _unit(n, cs), _unit(n, cs)
     y, lam = np.zeros(A.shape[0]), 0.0
     norms = (1.0 + np.abs(b0).max(), 1.0 + np.abs(b1).max())
+    history = []
     for it in range(max_iter):
         rp = b0 + lam * b1 - B @ u
         rd = B.T @ y + z
         rl = 1.0 - b1 @ y
         gap = u @ z
-        if max(np.abs(rp).max() / max(norms), np.abs(rd).max(), abs(rl), gap / (1.0 + abs(lam))) <= tol:
+        history.append(max(np.abs(rp).max() / max(norms), np.abs(rd).max(), abs(rl), gap / (1.0 + abs(lam))))
+        if history[-1] <= tol:
             return dinv * u, lam, y, it
+        if it >= STALL and min(history[-STALL:]) > 0.5 * min(history[:-STALL]):
+            return None                      # no progress: infeasible or unbounded, Clarabel decides
         try:
             step = _iteration(B, b1, u, z, rp, rd, rl, cs, linear)
         except (SolverError, FloatingPointError):
@@ -116,7 +121,7 @@ def _iteration(B, b1, u, z, rp, rd, rl, cs, linear):
     corr = jordan(apply(Winv, aff[0]), apply(W, aff[1]), cs)
     e = _unit(len(u), cs)
     du, dz, dy, dlam = direction(sigma * mu_gap * e - ll - corr)
-    alpha = min(1.0, 0.99 * _max_step(u, z, du, dz, cs))
+    alpha = min(1.0, 0.999 * _max_step(u, z, du, dz, cs))
     if not np.isfinite(alpha) or alpha <= 1e-12:
         return None
     return du, dz, dy, dlam, alpha

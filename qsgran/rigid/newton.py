@@ -30,6 +30,7 @@ from ..errors import SolverError
 from .frontal import FrontalCholesky
 
 MAX_ITER = 40
+STALL = 10                   # give up when the residual has not halved in this many iterations
 FRONTAL_MIN_ROWS = 2000      # below this, SuperLU is as fast and needs no grain geometry
 
 
@@ -92,10 +93,14 @@ def min_norm(red, tol=1e-11, max_iter=MAX_ITER):
     x, J = project(A.T @ y, mu, cs)
     J[:] = np.eye(cs)                        # at the apex, the inner Jacobian I: first step = least squares
     phi = 0.5 * x @ x - b @ y
+    history = []
     for it in range(max_iter):
         g = A @ x - b
-        if np.abs(g).max() <= tol * max(np.abs(b).max(), (absA @ np.abs(x)).max()):
+        history.append(np.abs(g).max() / max(np.abs(b).max(), (absA @ np.abs(x)).max()))
+        if history[-1] <= tol:
             return x, y, it
+        if it >= STALL and min(history[-STALL:]) > 0.5 * min(history[:-STALL]):
+            return None                      # no progress: most likely an inadmissible load (phi unbounded)
         H = _hessian(A, J, cs)
         try:
             step = -linear(H)(g)
