@@ -12,35 +12,20 @@ import time
 
 import numpy as np
 
-from .. import io
 from ..checks import as_array, positive
 from ..contacts import find_contacts
 from ..errors import ConvergenceError, InputError
-from ..laws import from_dict as law_from_dict
 from ..packing import Packing
 from ..cell import Cell
 from .control import CellControl, servo_rate
 from .equilibrium import Criterion
-from .integrator import advance, contact_step
+from .checkpoint import Checkpoints
+from .integrator import FIRE_DT_MAX, advance, contact_step
 from .kernels import law_vector, work_arrays
 from .observe import Observers
 from .neighbours import build_pairs, carry_history, image_codes, pair_constants
 from .walls import Wall, check_headroom, empty_wall_state, gravity_force, rebuild_wall_state
 
-STATE_ARRAYS = ("s", "H", "radii", "v", "w", "force", "torque", "body", "s_ref", "H_ref", "edot",
-                "stress_sum", "pi", "pj", "image", "rprev", "ft", "ktp", "roll", "fn", "ft_total", "frozen",
-                "wi", "wxprev", "wft", "wktp", "wroll", "wfn", "wft_total", "fire")
-FIRE_DT_MAX = 3.0  # FIRE's largest time step, in units of the nominal dt (stable: module integrator)
-
-
-def _default_state(a, dt):
-    """Arrays absent from checkpoints written before rolling resistance, walls and FIRE existed."""
-    m, n = len(a["pi"]), len(a["radii"])
-    defaults = {"roll": np.zeros((m, 3)), "frozen": np.zeros(n, bool),
-                "fire": np.array([0.0, dt, 0.1, 0.0, FIRE_DT_MAX * dt, dt]), **empty_wall_state()}
-    for key, value in defaults.items():
-        a.setdefault(key, value)
-    a["frozen"] = a["frozen"].astype(bool)
 
 
 def _pad(a, width=3):
@@ -49,7 +34,7 @@ def _pad(a, width=3):
     return out
 
 
-class Simulation(Observers):
+class Simulation(Observers, Checkpoints):
     """Explicit DEM of spheres (d = 3) or disks (d = 2) in a periodic cell.
 
     Parameters
@@ -337,21 +322,14 @@ class Simulation(Observers):
         if steps < 0:
             raise InputError(f"steps: must be >= 0, got {steps}")
         self._advance(0)  # loads the compiled kernels before the clock starts
-        start, wall, pair_updates, contact_updates = self.step, time.perf_counter(), 0, 0
+        start, wall, updates = self.step, time.perf_counter(), [0, 0]
         next_check = check_every - self.step % check_every  # checks at multiples of check_every
         next_save = self.step + checkpoint_every if checkpoint_every else None
         met = False
         while self.step - start < steps:
-            chunk = min(steps - (self.step - start), next_check)
-            if next_save is not None:
-                chunk = min(chunk, next_save - self.step)
-            done, rebuild = self._advance(chunk)
-            pair_updates += done * len(self.a["pi"])
-            contact_updates += done * self.n_contacts
+            chunk = min(steps - (self.step - start), next_check, next_save - self.step if next_save else steps)
+            done = self._chunk(chunk, updates)
             next_check -= done
-            if rebuild:
-                self._rebuild()
-                self._adapt_time_step()
             if next_save is not None and self.step >= next_save:
                 self.save(checkpoint, attrs)
                 next_save += checkpoint_every
@@ -363,13 +341,27 @@ class Simulation(Observers):
                     self._progress(res, start, steps, wall)
                 if met and until_equilibrium:
                     break
+        return self._report(start, wall, updates, met, until_equilibrium, checkpoint, attrs)
+
+    def _chunk(self, nsteps, updates):
+        """Advance up to ``nsteps`` steps, rebuilding the list if needed; counts pair and contact updates."""
+        done, rebuild = self._advance(nsteps)
+        updates[0] += done * len(self.a["pi"])
+        updates[1] += done * self.n_contacts
+        if rebuild:
+            self._rebuild()
+            self._adapt_time_step()
+        return done
+
+    def _report(self, start, wall, updates, met, until_equilibrium, checkpoint, attrs):
+        """Run report (final checkpoint written); raises ConvergenceError if equilibrium was required and missed."""
         elapsed = time.perf_counter() - wall
         res = self.residuals()
         met = met or (self.dense == 1.0 and res.met(self.criterion))
         if checkpoint is not None:
             self.save(checkpoint, attrs)
-        report = {"steps": self.step - start, "wall_time": elapsed, "pair_updates": pair_updates,
-                  "contact_updates": contact_updates, "equilibrium": met, **res.to_dict()}
+        report = {"steps": self.step - start, "wall_time": elapsed, "pair_updates": updates[0],
+                  "contact_updates": updates[1], "equilibrium": met, **res.to_dict()}
         if until_equilibrium and not met:
             where = f"; last checkpoint {checkpoint}" if checkpoint is not None else ""
             raise ConvergenceError(
@@ -392,43 +384,3 @@ class Simulation(Observers):
         print(f"step {self.step:9d}  Phi {self.solid_fraction:.4f}  P/P_target {p / self.control.pressure:9.6f}  "
               f"z {2 * self.n_contacts / len(self.a['radii']):.3f}  I {inertia:.1e}  unbalanced {res.force:.1e}  "
               f"time left <= {left:.0f} s", file=sys.stderr, flush=True)
-
-    # ----------------------------------------------------------- persistence
-    def state_dict(self):
-        """The ``/dem`` group: every array and scalar needed to resume."""
-        attrs = {"step": self.step, "time": self.time, "dt": self.dt, "dt_nominal": self.dt_nominal,
-                 "dt_growth": self.dt_growth, "dense": self.dense, "p_avg": self.p_avg,
-                 "d": self.d,
-                 "skin": self.skin, "dt_fraction": self.dt_fraction, "n_contacts": self.n_contacts,
-                 "kn_max": self.kn_max, "bulk_sum": self.bulk_sum, "law": self.law.to_dict(),
-                 "control": self.control.to_dict(), **self.criterion.to_dict(), "gravity": self.gravity,
-                 "wall": {} if self.wall is None else self.wall.to_dict()}
-        return {**{k: self.a[k] for k in STATE_ARRAYS}, "attrs": attrs}
-
-    def save(self, path, attrs=None):
-        """Write packing, contacts, forces and the DEM state (atomic)."""
-        contacts, forces = self.contacts_and_forces()
-        extra = {"law": self.law.to_dict(), **self.criterion.to_dict(), **self.residuals().to_dict(),
-                 "pressure": self.pressure, "dem_step": self.step}
-        io.save(path, self.packing, contacts, forces, dem=self.state_dict(), attrs={**extra, **(attrs or {})})
-
-    @classmethod
-    def from_record(cls, record):
-        """Resume from a :class:`qsgran.io.Record` holding a ``/dem`` group."""
-        if record.dem is None:
-            raise InputError("file: holds no DEM state (/dem group); prepare it with `qsgran prepare`")
-        dem, at = record.dem, record.dem["attrs"]
-        law = law_from_dict(at["law"])
-        criterion = Criterion(**{k: float(at[f"equilibrium.{k}"]) for k in ("force", "torque", "stress", "kinetic")})
-        self = cls.__new__(cls)
-        self._inertia = None
-        self.d, self.law, self.skin, self.dt_fraction = int(at["d"]), law, float(at["skin"]), float(at["dt_fraction"])
-        self.control, self.criterion = CellControl.from_dict(at["control"]), criterion
-        self.wall, self._gravity = Wall.from_dict(at.get("wall")), float(at.get("gravity", 0.0))
-        self.a = {k: np.array(dem[k]) for k in STATE_ARRAYS if k in dem}
-        self.step, self.time, self.dt = int(at["step"]), float(at["time"]), float(at["dt"])
-        self.dt_nominal, self.dt_growth = float(at.get("dt_nominal", self.dt)), float(at.get("dt_growth", 1.0))
-        _default_state(self.a, self.dt)
-        self.dense, self.p_avg = float(at["dense"]), float(at["p_avg"])
-        self.n_contacts, self.kn_max, self.bulk_sum = int(at["n_contacts"]), float(at["kn_max"]), float(at["bulk_sum"])
-        return self

@@ -74,6 +74,7 @@ def _drift(s, v, w, H, edot, dt, rot):
 
 FIRE_N_MIN, FIRE_INC, FIRE_DEC, FIRE_ALPHA, FIRE_ALPHA_DEC = 5, 1.1, 0.5, 0.1, 0.99
 FIRE_ARM = 0.99  # FIRE starts once the mean pressure first reaches this fraction of its target
+FIRE_DT_MAX = 3.0  # FIRE's largest step in units of dt (stable: 0.3 sqrt(m*/K_N) at the stiffest contact)
 
 
 @njit(cache=True)
