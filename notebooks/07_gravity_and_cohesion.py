@@ -144,3 +144,41 @@ plt.pcolormesh(snaps["time"], 0.5 * (edges[1:] + edges[:-1]), np.array(snaps["ph
                cmap="viridis")
 plt.colorbar(label="Phi(y)")
 plt.xlabel("time / sqrt(a/g)"), plt.ylabel("height y / a"), plt.title("bulk dumping: Phi(y, t)")
+
+# %% [markdown]
+# ## 4. Cohesive powders (2D): aggregates and their compaction
+#
+# The seed's third family (F. Gilabert, J.-N. Roux & A. Castellanos, PRE 75, 011303, 2007): adhesion
+# F0 and rolling resistance mu_r let grains stick. Ballistic cluster–cluster aggregation of rigid
+# sticky grains without a rolling-resistance limit gives trees (z = 2 (N - 1)/N) with a fractal
+# dimension near 1.55 in 2D (`qsgran.aggregation`). Aggregating before compressing gives much looser
+# states at a small reduced pressure P* = a^(d-1) P / F0 than compressing isolated grains directly
+# (`qsgran.cohesion.prepare_cohesive`, written by the cohesion engineer; units a = m = F0 = 1).
+# In the small mode the DEM stages get a tiny step budget and do not reach equilibrium (flagged
+# below); `bench/cohesion.py` has the measured consolidation curves.
+
+# %%
+from qsgran.aggregation import aggregate_gas, fractal_dimension, unwrap
+from qsgran.cohesion import prepare_cohesive
+
+N_AGG, SEEDS = (300, 1) if SMALL else (1000, 5)
+dims = []
+for seed in range(SEEDS):
+    aggregate = aggregate_gas(N_AGG, 2, seed=seed)
+    assert len(aggregate.contacts) == N_AGG - 1  # one cluster of rigid sticky grains: a tree
+    dims.append(fractal_dimension(unwrap(aggregate.packing, aggregate.contacts), 2.0, 8.0).dimension)
+print(f"ballistic aggregation, N = {N_AGG}: z = {aggregate.coordination:.4f}, d_F = {np.mean(dims):.3f} "
+      f"over {SEEDS} seed(s) (seed: ~1.55)")
+
+N_COH, P_STARS, COH_STEPS = (40, (0.01,), 20_000) if SMALL else (300, (0.01, 0.03, 0.1, 0.3, 1.0), 200_000)
+curves = {procedure: prepare_cohesive(procedure, N_COH, 2, P_STARS, COH_STEPS, seed=0)
+          for procedure in ("direct", "aggregation")}
+plt.figure(figsize=(4.5, 3.5))
+for procedure, result in curves.items():
+    phis = [s.solid_fraction for s in result.states]
+    plt.semilogx(P_STARS, phis, "o-", label=procedure)
+    for s in result.states:
+        print(f"{procedure:12s} P* = {s.p_star:5.2f}  Phi = {s.solid_fraction:.3f}  z = {s.coordination:.2f}  "
+              f"loops = {s.loops}  equilibrium = {s.equilibrium}")
+plt.xlabel("P* = a P / F0"), plt.ylabel("Phi"), plt.legend(), plt.title("consolidation curves (2D)")
+assert curves["aggregation"].states[0].solid_fraction < curves["direct"].states[0].solid_fraction
