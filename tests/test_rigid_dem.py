@@ -49,16 +49,19 @@ def network(sim):
     return ij[order], forces.fn[order]
 
 
-def kappa_series(d, n, seed):
+def kappa_series(d, n, seed, reference=0):
     """DEM forces at KAPPAS and the rigid forces on one network, or None if it is not isostatic or changes.
 
-    At kappa = 1e3 near-contacts (gaps < 1e-3) often close and add a redundant contact, and a
-    stiffer relaxation may still open or close one: the claim is about one isostatic network,
-    so such samples are skipped (the caller takes the next seed).
+    The network is that of the DEM state at KAPPAS[reference] (prepared at 1e3, then relaxed
+    there); the other stiffnesses start from the overlaps F_N / kappa of that state. At
+    kappa = 1e3 near-contacts (gaps < 1e-3) often close and add a redundant contact, and a
+    relaxation may still open or close one: the claim is about one isostatic network, so such
+    samples are skipped (the caller takes the next seed).
     """
     params = Params(kappa=KAPPAS[0], mu=0.0, law="linear", d=d, inertia=1e-3)
-    sim = relaxed(prepare(Recipe("D", params), n=n, seed=seed, steps=400000)[0].packing, KAPPAS[0], d)
-    ij, fn_soft = network(sim)
+    recipe = Recipe("D", params, polydispersity=1.4)          # identical spheres would crystallise
+    sim = relaxed(prepare(recipe, n=n, seed=seed, steps=400000)[0].packing, KAPPAS[reference], d)
+    ij, fn_ref = network(sim)
     n_kept = len(np.unique(ij))
     if len(ij) != d * (n_kept - 1) + 1:
         return None
@@ -68,9 +71,12 @@ def kappa_series(d, n, seed):
     # so no self-stress (h = 0, unique forces) and no mechanism
     assert np.linalg.matrix_rank(rigid.rigidity.toarray()) == len(ij)
     fn_rigid = solve(rigid, "min-norm").fn
-    fn_dem = [fn_soft]
-    for kappa in KAPPAS[1:]:
-        ij_k, fn_k = network(relaxed(with_overlaps(sim.packing, ij, fn_soft / kappa)[0], kappa, d))
+    fn_dem = []
+    for k, kappa in enumerate(KAPPAS):
+        if k == reference:
+            fn_dem.append(fn_ref)
+            continue
+        ij_k, fn_k = network(relaxed(with_overlaps(sim.packing, ij, fn_ref / kappa)[0], kappa, d))
         if not np.array_equal(ij_k, ij):
             return None
         fn_dem.append(fn_k)
@@ -79,6 +85,8 @@ def kappa_series(d, n, seed):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("d, n", [(2, 30)])
+# Not in 3D: with 30 polydisperse spheres the kappa = 1e4 networks were isostatic but the 1e3
+# states always had 2-5 more contacts (gaps < 1e-3 closing), so no one network spans 1e3-1e5.
 def test_dem_forces_converge_to_the_isostatic_rigid_forces_like_one_over_kappa(d, n):
     series = next((s for s in map(lambda seed: kappa_series(d, n, seed), range(1, 16)) if s is not None), None)
     assert series is not None, "no isostatic network kept at all three stiffnesses among seeds 1-15"
