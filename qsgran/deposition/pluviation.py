@@ -114,8 +114,9 @@ def _release_base(rain, sim):
     return rain.hp_star
 
 
-def _velocities(rng, k, d, scale):
-    return rng.normal(0.0, scale, (k, d))
+def _velocities(rng, k, rain, g):
+    """Release velocities: normal components of rms ``release_speed`` sqrt(a g)."""
+    return rng.normal(0.0, rain.release_speed * np.sqrt(g), (k, rain.bed.d))
 
 
 def rain_deposit(rain, n, seed, steps, progress=False):
@@ -139,48 +140,62 @@ def rain_deposit(rain, n, seed, steps, progress=False):
         released over A and the release duration, batches x interval; lower
         than Q* when batches found no room), steps and wall time.
     """
-    bed, d = rain.bed, rain.bed.d
     if int(n) < 2:
         raise InputError(f"n: deposit at least 2 grains, got {n}")
     rng = np.random.default_rng(seed)
-    radii = bed.radii(n, rng)
+    radii = rain.bed.radii(n, rng)
     rain.check_drop_height(radii)
-    g = bed.gravity(radii)
-    scale = np.sqrt(g)
-    q = flow_rate(rain.q_star, g, d)
-    k = rain.batch_size()
-    mass = (2.0 * radii) ** d
-    interval = k * mass.mean() / (bed.area * q)
-    bed_top = bed.floor + bed_height(grain_volume(2.0 * radii, d), bed.area, 0.5)
-    release_top = (rain.hp_star if rain.fixed_height else bed_top + rain.hp_star) + rain.spread + 2.0 * radii.max()
-    speed = np.sqrt(2.0 * g * (release_top - bed.floor)) + 4.0 * rain.release_speed * scale
+    plan = _schedule(rain, radii)
     wall = time.perf_counter()
-    first = _first_batch(rain, rng, radii[:k], g)
-    sim = bed.start(first, radii[:len(first)], radii.max(), release_top, g, speed, rng)
-    released, batches = len(first), 1
-    sim.a["v"][-released:, :d] = _velocities(rng, released, d, rain.release_speed * scale)
-    while released < n:
-        advance(sim, interval)
-        base = _release_base(rain, sim)
-        chunk = radii[released:released + k]
-        x = place_layer(rng, chunk, sim.packing.cell, base, rain.spread, sim.packing.x, sim.a["radii"])
-        if len(x):
-            sim.insert(x, chunk[:len(x)], _velocities(rng, len(x), d, rain.release_speed * scale))
-        released += len(x)
-        batches += 1
-        if progress:
-            print(f"rain: {released}/{n} grains, release at {base:.2f} a, t = {sim.time:.1f}", file=sys.stderr,
-                  flush=True)
-    advance(sim, np.sqrt(2.0 * (release_top - bed.floor) / g) + 10.0 / scale)
+    first = _first_batch(rain, rng, radii[:plan["batch_size"]])
+    sim = rain.bed.start(first, radii[:len(first)], radii.max(), plan["release_top"], plan["gravity"],
+                         plan["speed"], rng)
+    sim.a["v"][-len(first):, :rain.bed.d] = _velocities(rng, len(first), rain, plan["gravity"])
+    released, batches = _rain_batches(rain, sim, rng, radii, len(first), plan, progress)
+    fall = np.sqrt(2.0 * (plan["release_top"] - rain.bed.floor) / plan["gravity"])
+    advance(sim, fall + 10.0 / np.sqrt(plan["gravity"]))  # the last batch lands, plus 10 sqrt(a/g)
     final = relax(sim, steps)
-    q_measured = mass.sum() / (bed.area * batches * interval) / (q / rain.q_star)
-    return sim, {"gravity": g, "flow_rate": q, "batch_size": k, "batch_interval": interval, "batches": batches,
+    mass = (2.0 * radii) ** rain.bed.d
+    q_measured = mass.sum() / (rain.bed.area * batches * plan["batch_interval"]) / (plan["flow_rate"] / rain.q_star)
+    return sim, {**{k: float(v) for k, v in plan.items()}, "batch_size": plan["batch_size"], "batches": batches,
                  "released": released, "Q_star_measured": float(q_measured), "steps": sim.step,
                  "relax_steps": final["steps"], "equilibrium": final["equilibrium"],
                  "wall_time": time.perf_counter() - wall}
 
 
-def _first_batch(rain, rng, radii, g):
+def _schedule(rain, radii):
+    """g, Q, the batch size and interval k m / (A Q), the highest release point and the fastest impact."""
+    bed, d = rain.bed, rain.bed.d
+    g = bed.gravity(radii)
+    q = flow_rate(rain.q_star, g, d)
+    k = rain.batch_size()
+    interval = k * np.mean((2.0 * radii) ** d) / (bed.area * q)
+    bed_top = bed.floor + bed_height(grain_volume(2.0 * radii, d), bed.area, 0.5)
+    release_top = (rain.hp_star if rain.fixed_height else bed_top + rain.hp_star) + rain.spread + 2.0 * radii.max()
+    speed = np.sqrt(2.0 * g * (release_top - bed.floor)) + 4.0 * rain.release_speed * np.sqrt(g)
+    return {"gravity": g, "flow_rate": q, "batch_size": k, "batch_interval": interval, "release_top": release_top,
+            "speed": speed}
+
+
+def _rain_batches(rain, sim, rng, radii, released, plan, progress):
+    """Release the remaining grains batch after batch; returns (grains released, batches)."""
+    batches, k = 1, plan["batch_size"]
+    while released < len(radii):
+        advance(sim, plan["batch_interval"])
+        base = _release_base(rain, sim)
+        chunk = radii[released:released + k]
+        x = place_layer(rng, chunk, sim.packing.cell, base, rain.spread, sim.packing.x, sim.a["radii"])
+        if len(x):
+            sim.insert(x, chunk[:len(x)], _velocities(rng, len(x), rain, plan["gravity"]))
+        released += len(x)
+        batches += 1
+        if progress:
+            print(f"rain: {released}/{len(radii)} grains, release at {base:.2f} a, t = {sim.time:.1f}",
+                  file=sys.stderr, flush=True)
+    return released, batches
+
+
+def _first_batch(rain, rng, radii):
     """Positions of the first batch: H_p above the bare bottom."""
     bed = rain.bed
     base = rain.hp_star if rain.fixed_height else bed.floor + rain.hp_star
