@@ -145,7 +145,8 @@ print(f"initial q/p = {q0 / p_mean:.2e};", dict(zip(mus, np.round(limit, 4))))
 #
 # 30 frictionless disks (linear law, F_N = κ h in reduced units), prepared by procedure D with
 # μ = 0 at κ = 1e3 under P = 1 with a homothetic cell; the first seed whose network is isostatic,
-# N_c = 2(N' − 1) + 1, is kept (at κ = 1e3 near-contacts often close and add a redundant contact).
+# N_c = 2(N' − 1) + 1, and keeps it at the three stiffnesses is used (at κ = 1e3 near-contacts
+# often close and add a redundant contact).
 # The rigid reference is computed on the κ → ∞ geometry of that network, where every contact
 # touches exactly (`with_overlaps(..., 0)`), under the mean stress P (`homothetic_set`). Each
 # stiffer state starts from the overlaps F_N(1e3)/κ, so the DEM relaxes without the transient that
@@ -171,22 +172,31 @@ def network(state):
     return pairs[order], f.fn[order]
 
 
-for seed in range(1, 11):
+def series(seed):
+    """DEM forces at the three kappas and the rigid forces on one isostatic network, or None."""
     soft_params = Params(kappa=kappas[0], mu=0.0, law="linear", d=2, inertia=1e-3)
     soft = relaxed(prepare(Recipe("D", soft_params), n=30, seed=seed, steps=400000)[0].packing, kappas[0])
     ij, fn_soft = network(soft)
-    if len(ij) == 2 * (len(np.unique(ij)) - 1) + 1:
+    if len(ij) != 2 * (len(np.unique(ij)) - 1) + 1:
+        return None                                          # a redundant contact at kappa = 1e3
+    touching, image = with_overlaps(soft.packing, ij, np.zeros(len(ij)))
+    rigid = homothetic_set(touching, ij, image)
+    assert len(ij) == np.linalg.matrix_rank(rigid.rigidity.toarray()), "not isostatic"
+    fn_dem = [fn_soft]
+    for kappa in kappas[1:]:
+        pairs, fn_kappa = network(relaxed(with_overlaps(soft.packing, ij, fn_soft / kappa)[0], kappa))
+        if not np.array_equal(pairs, ij):
+            return None                                      # the network changed
+        fn_dem.append(fn_kappa)
+    return ij, fn_dem, solve(rigid, "min-norm").fn
+
+
+for seed in range(1, 16):
+    found = series(seed)
+    if found is not None:
         break
-touching, image = with_overlaps(soft.packing, ij, np.zeros(len(ij)))
-rigid = homothetic_set(touching, ij, image)
-assert len(ij) == np.linalg.matrix_rank(rigid.rigidity.toarray()), "not isostatic"
-fn_rigid = solve(rigid, "min-norm").fn
-errors = []
-for kappa in kappas:
-    start = soft.packing if kappa == kappas[0] else with_overlaps(soft.packing, ij, fn_soft / kappa)[0]
-    pairs, fn_kappa = network(relaxed(start, kappa))
-    assert np.array_equal(pairs, ij), "the network changed"
-    errors.append(np.abs(fn_kappa - fn_rigid).max() / fn_rigid.mean())
+ij, fn_dem, fn_rigid = found
+errors = [np.abs(fn - fn_rigid).max() / fn_rigid.mean() for fn in fn_dem]
 slope = np.polyfit(np.log10(kappas), np.log10(errors), 1)[0]
 print(f"seed {seed}: N_c = {len(ij)} on N' = {len(np.unique(ij))} grains (isostatic); "
       f"max |F_N - F_N rigid| / <F_N> = {np.array(errors)}, slope {slope:.3f}")
