@@ -69,7 +69,7 @@ def test_rolling_cycle_dissipates_the_elastic_perfectly_plastic_loop_area():
     kr, mu_r, ne, theta_a = 10.0, 0.05, 2.0, 0.04
     gamma_c = mu_r * ne
     # start at the turning point theta = +theta_a with the spring on its plateau, Gamma = -Gamma_c
-    theta = theta_a * np.cos(np.linspace(0.0, 2.0 * np.pi, 200001))
+    theta = theta_a * np.cos(np.linspace(0.0, 2.0 * np.pi, 20001))
     gamma = np.empty_like(theta)
     g = np.array([-gamma_c])
     for k in range(len(theta)):
@@ -78,8 +78,9 @@ def test_rolling_cycle_dissipates_the_elastic_perfectly_plastic_loop_area():
         gamma[k] = g[0]
     # work done on the spring: -Gamma dtheta (Gamma is the torque on i, resisting theta_i)
     work = -np.sum(0.5 * (gamma[1:] + gamma[:-1]) * np.diff(theta))
-    # midpoint rule with 2e5 steps: error O(step) on the corners, ~1e-5 relative
-    assert work == pytest.approx(4.0 * gamma_c * (theta_a - gamma_c / kr), rel=1e-4)
+    # the discrete path misses each of the 4 elastic-plastic corners by at most one step
+    # dtheta <= 2 pi theta_a / 2e4 = 1.3e-5: error <= 4 Gamma_c dtheta = 5e-6, 4e-4 of the area 0.012
+    assert work == pytest.approx(4.0 * gamma_c * (theta_a - gamma_c / kr), rel=1e-3)
 
 
 def test_cohesive_law_round_trip_and_old_dicts():
