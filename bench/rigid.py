@@ -12,7 +12,9 @@ Timed: minimum-norm forces (semismooth Newton, qsgran.rigid.newton) and the
 maximum load factor for a deviatoric stress increment (interior point,
 qsgran.rigid.ipm), the defaults of the direct method. --clarabel also times
 both with Clarabel's API and the given KKT solvers (default 'faer'; 'qdldl'
-was several times slower). Each solve records the 1-minute load average at its end (the machine
+was several times slower). Each solve records its wall time and the CPU time
+of this process (all its threads): on a loaded machine the latter shows what
+an idle core would take for single-threaded work. Each solve records the 1-minute load average at its end (the machine
 is shared). Prints JSON and writes bench/results/rigid.json.
 
 Usage: python bench/rigid.py [--n 4000] [--methods faer] [--packing FILE] [--clarabel]
@@ -98,13 +100,14 @@ def timed(problem, direction, method, time_limit, clarabel):
                   ("load_factor_clarabel", lambda: load_factor(problem, direction, settings=settings, frontal=False))]
     run = {}
     for name, call in calls:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         try:
             s = call()
         except SolverError as exc:
             run[name] = {"error": str(exc), "wall_s": time.perf_counter() - t0}
             continue
-        run[name] = {"wall_s": time.perf_counter() - t0, "solver_s": s.solve_s, "iterations": s.iterations,
+        run[name] = {"wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
+                     "solver_s": s.solve_s, "iterations": s.iterations,
                      "objective": s.objective, "equilibrium_residual": s.max_equilibrium_residual,
                      "cone_violation": s.max_cone_violation,
                      **mobilisation(s),
