@@ -30,8 +30,11 @@ MAX_ITER = 60
 STALL = 10                   # give up when the worst residual has not halved in this many iterations
 
 
-def load_factor(red, direction, tol=1e-10, max_iter=MAX_ITER):
+def load_factor(red, direction, tol=1e-10, gap_tol=1e-9, max_iter=MAX_ITER):
     """(x, lambda, y, iterations) on the scaled problem, or None without convergence.
+
+    Stops when the scaled residuals are below ``tol`` and the duality gap u . z,
+    which bounds the error of lambda, is below ``gap_tol`` (1 + |lambda|).
 
     x are the scaled forces on the used rows, y the multipliers of the kept
     equilibrium rows (the mechanism is -y up to normalisation).
@@ -53,7 +56,8 @@ def load_factor(red, direction, tol=1e-10, max_iter=MAX_ITER):
         rd = B.T @ y + z
         rl = 1.0 - b1 @ y
         gap = u @ z
-        history.append(max(np.abs(rp).max() / max(norms), np.abs(rd).max(), abs(rl), gap / (1.0 + abs(lam))))
+        history.append(max(np.abs(rp).max() / max(norms), np.abs(rd).max(), abs(rl), gap / (1.0 + abs(lam)) * tol
+                           / gap_tol))
         if history[-1] <= tol:
             return dinv * u, lam, y, it
         if it >= STALL and min(history[-STALL:]) > 0.5 * min(history[:-STALL]):
@@ -116,12 +120,12 @@ def _iteration(B, b1, u, z, rp, rd, rl, cs, linear):
     norm_b = max(np.abs(b1).max(), np.abs(B).max())
     ll = jordan(l, l, cs)
     aff = direction(-ll)
-    alpha = _max_step(u, z, aff[0], aff[1], cs)
+    alpha = min(1.0, _max_step(u, z, aff[0], aff[1], cs))
     sigma = (((u + alpha * aff[0]) @ (z + alpha * aff[1])) / (u @ z)) ** 3
     corr = jordan(apply(Winv, aff[0]), apply(W, aff[1]), cs)
     e = _unit(len(u), cs)
     du, dz, dy, dlam = direction(sigma * mu_gap * e - ll - corr)
-    alpha = min(1.0, 0.999 * _max_step(u, z, du, dz, cs))
+    alpha = min(1.0, 0.99 * _max_step(u, z, du, dz, cs))
     if not np.isfinite(alpha) or alpha <= 1e-12:
         return None
     return du, dz, dy, dlam, alpha
