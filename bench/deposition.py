@@ -13,8 +13,10 @@ kappa is the bottom's stiffness number; qsgran.deposition.geometry).
 
     python bench/deposition.py            # the full set (sizes below), ~15-20 min on one core
     python bench/deposition.py --quick    # small sizes, a smoke run
+    python bench/deposition.py --parts drop   # rerun one part, keep the others from the results file
 """
 import argparse
+import json
 import os
 import sys
 import time
@@ -71,12 +73,20 @@ def pluviation(sizes, seed):
 
 
 def drop(sizes, seed):
+    """Fixed-height drop from half a diameter above the lowest height clear of a loose bed.
+
+    The density rises fastest with the fall height at small H_p*, i.e. for the
+    last grains, near the top: the layer measured reaches 2 a below the surface.
+    """
     bed = Bed(Params(kappa=KAPPA3, mu=MU, zeta=ZETA, d=3), width=sizes["width3"], wall="rough")
-    height = lowest_drop_height(bed, bed.radii(sizes["n3"], np.random.default_rng(seed)))
-    hp = round(1.25 * height, 1)  # a quarter above the lowest height clear of the bed
+    hp = round(lowest_drop_height(bed, bed.radii(sizes["n3"], np.random.default_rng(seed))) + 0.5, 1)
     sim, rep = rain_deposit(Rain(bed, hp_star=hp, q_star=sizes["q"][0], fixed_height=True), sizes["n3"], seed,
                             STEPS)
-    return {"Hp_star_from_bottom": hp, "Q_star": sizes["q"][0], **measured(sim, bed, rep, sizes["margins"])}
+    out = {"Hp_star_from_bottom": hp, "Q_star": sizes["q"][0], **measured(sim, bed, rep, (sizes["margins"][0], 2.0))}
+    half = 0.5 * (out["bottom"] + out["top"])
+    out["phi_lower_half"] = float(solid_fraction_profile(sim.packing, [out["bottom"], half])[0])
+    out["phi_upper_half"] = float(solid_fraction_profile(sim.packing, [half, out["top"]])[0])
+    return out
 
 
 def layers(sizes, seed):
@@ -110,6 +120,12 @@ def wave(snapshots, floor, phi_final, level=0.9):
     return out
 
 
+def halves(run):
+    """Mean Phi of the lower half of the measured layer's one-diameter slabs minus that of the upper half."""
+    phi = np.array(run["phi_slabs"])
+    return float(phi[:len(phi) // 2].mean() - phi[len(phi) // 2:].mean())
+
+
 def trends(runs, dropped, two_d):
     """The seed's qualitative statements, each as measured values and a verdict."""
     table = {(r["Hp_star"], r["Q_star"]): r for r in runs}
@@ -121,6 +137,8 @@ def trends(runs, dropped, two_d):
             "k0_below_one": all(r["k0"] < 1.0 for r in runs),
             "pluviation_max_abs_dphi_dz": max(abs(r["dphi_dz"]) for r in runs),
             "drop_dphi_dz": dropped["dphi_dz"], "drop_denser_at_bottom": dropped["dphi_dz"] < 0,
+            "pluviation_lower_minus_upper": [halves(r) for r in runs], "drop_lower_minus_upper": halves(dropped),
+            "drop_gradient_beyond_pluviation_spread": abs(halves(dropped)) > max(abs(halves(r)) for r in runs),
             "grainwise_a2_a4": [two_d["grainwise"]["a2"], two_d["grainwise"]["a4"]],
             "dump_a2_a4": [two_d["dump"]["a2"], two_d["dump"]["a4"]],
             "phi_std_grainwise_vs_dump": [two_d["grainwise"]["phi_std"], two_d["dump"]["phi_std"]]}
@@ -130,17 +148,30 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes (smoke run)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--parts", default="pluviation,drop,layers_2d",
+                        help="comma-separated parts to run; the others are read back from the results file")
     args = parser.parse_args()
     sizes = QUICK if args.quick else FULL
-    start, cpu = time.perf_counter(), time.process_time()
-    runs = pluviation(sizes, args.seed)
-    dropped = drop(sizes, args.seed)
-    two_d = layers(sizes, args.seed)
-    result = {"sizes": sizes, "seed": args.seed, "kappa_3d": KAPPA3, "kappa_2d": KAPPA2, "zeta": ZETA, "mu": MU,
-              "law_3d": "hertz-mindlin", "law_2d": "linear", "pluviation": runs, "drop": dropped, "layers_2d": two_d,
-              "trends": trends(runs, dropped, two_d), "wall_time": time.perf_counter() - start,
-              "cpu_time": time.process_time() - cpu}
-    report.write(result, "deposition_quick" if args.quick else "deposition")
+    name = "deposition_quick" if args.quick else "deposition"
+    parts = args.parts.split(",")
+    result = {}
+    if set(parts) != set(PARTS):
+        with open(os.path.join(report.RESULTS, f"{name}.json")) as handle:
+            result = json.load(handle)
+    result.update({"sizes": sizes, "seed": args.seed, "kappa_3d": KAPPA3, "kappa_2d": KAPPA2, "zeta": ZETA,
+                   "mu": MU, "law_3d": "hertz-mindlin", "law_2d": "linear"})
+    times = result.setdefault("part_times", {})
+    for part in parts:
+        start, cpu = time.perf_counter(), time.process_time()
+        result[part] = PARTS[part](sizes, args.seed)
+        times[part] = {"wall_time": time.perf_counter() - start, "cpu_time": time.process_time() - cpu,
+                       "load_average": os.getloadavg()[0]}
+    result["trends"] = trends(result["pluviation"], result["drop"], result["layers_2d"])
+    result["wall_time"] = sum(times[p]["wall_time"] for p in PARTS if p in times)
+    report.write(result, name)
+
+
+PARTS = {"pluviation": pluviation, "drop": drop, "layers_2d": layers}
 
 
 if __name__ == "__main__":
