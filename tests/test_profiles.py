@@ -43,7 +43,7 @@ def test_slab_volumes_sum_to_the_solid_volume(d):
 
 
 def _equilibrium_forces(p, contacts, wall_grains, g):
-    """Some contact forces balancing gravity on every grain (least squares on the incidence equations)."""
+    """Some contact forces balancing gravity on every grain (the incidence equations, minimum norm)."""
     n, d, nc = p.n, p.d, len(contacts)
     rows = np.zeros((n * d, (nc + len(wall_grains)) * d))
     for c, (i, j) in enumerate(contacts.ij):
@@ -55,7 +55,8 @@ def _equilibrium_forces(p, contacts, wall_grains, g):
             rows[i * d + a, (nc + w) * d + a] += 1.0
     weight = np.zeros((n, d))
     weight[:, -1] = p.masses() * g
-    solution = np.linalg.lstsq(rows, weight.ravel(), rcond=None)[0].reshape(-1, d)
+    # minimum-norm solution f = B^T (B B^T)^-1 w (B has full row rank when every grain connects to the wall)
+    solution = (rows.T @ np.linalg.solve(rows @ rows.T, weight.ravel())).reshape(-1, d)
     assert np.allclose(rows @ solution.ravel(), weight.ravel(), atol=1e-10)  # the network is connected to the wall
     return solution[:nc], solution[nc:]
 
