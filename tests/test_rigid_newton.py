@@ -95,9 +95,11 @@ def test_infeasible_min_norm_falls_back_and_raises_with_the_mechanism():
 
 @pytest.mark.parametrize("name, mu", [("rigid_soft_3d.h5", 0.0), ("rigid_soft_3d.h5", 0.3),
                                       pytest.param("soft500.h5", 0.3, marks=pytest.mark.slow)])
-def test_interior_point_load_factor_matches_clarabel(name, mu, monkeypatch):
-    """lambda* for a deviatoric increment: qsgran's IPM against Clarabel; the mechanism does no net work."""
-    monkeypatch.setattr(newton, "FRONTAL_MIN_ROWS", 0)
+def test_interior_point_load_factor_matches_clarabel(name, mu):
+    """lambda* for a deviatoric increment: qsgran's IPM against Clarabel; the mechanism does no net work.
+
+    soft500 is large enough for the nested-dissection solves, the 32-grain packing uses SuperLU.
+    """
     problem = soft_problem(name, mu)
     diagonal = problem.dofs.strain.start + np.arange(3)         # V sigma_xx, V sigma_yy, V sigma_zz
     direction = np.zeros_like(problem.load)
