@@ -120,6 +120,14 @@ def wave(snapshots, floor, phi_final, level=0.9):
     return out
 
 
+def near_surface_k0(run, depth=3.0):
+    """Mean K0 of the one-diameter slabs centred within ``depth`` below the surface (the last half slab out)."""
+    centre = np.array(run["profile"]["z_centre"])
+    k0 = np.array([np.nan if v is None else v for v in run["profile"]["k0"]])
+    near = (centre > run["surface"] - depth) & (centre < run["surface"] - 0.5)
+    return float(np.nanmean(k0[near]))
+
+
 def halves(run):
     """Mean Phi of the lower half of the measured layer's one-diameter slabs minus that of the upper half."""
     phi = np.array(run["phi_slabs"])
@@ -135,6 +143,7 @@ def trends(runs, dropped, two_d):
     falls = all(table[(hp, qs[-1])]["phi"] < table[(hp, qs[0])]["phi"] for hp in hps) if len(qs) > 1 else None
     return {"density_rises_with_Hp": rises, "density_falls_with_Q": falls,
             "k0_below_one": all(r["k0"] < 1.0 for r in runs),
+            "k0_bulk_and_near_surface": [[r["k0"], near_surface_k0(r)] for r in runs],
             "pluviation_max_abs_dphi_dz": max(abs(r["dphi_dz"]) for r in runs),
             "drop_dphi_dz": dropped["dphi_dz"], "drop_denser_at_bottom": dropped["dphi_dz"] < 0,
             "pluviation_lower_minus_upper": [halves(r) for r in runs], "drop_lower_minus_upper": halves(dropped),
