@@ -145,6 +145,10 @@ def test_a_drop_height_inside_the_bed_is_refused():
     # 200 grains on 16 a^2 make a bed about 12 a thick: a drop from 5 a lies inside it
     with pytest.raises(InputError, match="Hp_star"):
         rain_deposit(Rain(bed, hp_star=5.0, fixed_height=True), 200, seed=0, steps=10)
+    # 2D: 60 disks on a width of 6 a make a bed about 9 a thick (Phi ~ 0.82)
+    with pytest.raises(InputError, match="Hp_star"):
+        rain_deposit(Rain(Bed(Params(kappa=1000.0, d=2), width=6.0), hp_star=8.0, fixed_height=True), 60, seed=0,
+                     steps=10)
     with pytest.raises(InputError, match="Hp_star"):
         Rain(bed, hp_star=-1.0)
     with pytest.raises(InputError, match="Q_star"):

@@ -32,7 +32,7 @@ from ..packing import unit_ball_volume
 from .bed import Bed, advance, relax, surface
 from .geometry import bed_height, flow_rate, grain_volume, place_layer
 
-LOOSE = 0.55  # a loose random packing: a deposit of any density is at most this thick
+LOOSE = {2: 0.75, 3: 0.55}  # loose random packings of disks and spheres: a deposit is at most this thick
 
 
 @dataclass(frozen=True)
@@ -84,11 +84,11 @@ class Rain:
 
     def check_drop_height(self, radii):
         """A fixed-height drop must release above the top of even a loose bed (InputError otherwise)."""
-        if self.fixed_height and self.hp_star < lowest_drop_height(self.bed, radii):
+        lowest = lowest_drop_height(self.bed, radii)
+        if self.fixed_height and self.hp_star < lowest:
             raise InputError(f"Hp_star: the fixed drop height {self.hp_star:g} a lies inside the bed (a deposit "
-                             f"of these grains at Phi = {LOOSE} reaches {lowest_drop_height(self.bed, radii) - 1:.1f}"
-                             f" a); raise Hp_star above {lowest_drop_height(self.bed, radii):.1f} or deposit fewer "
-                             "grains")
+                             f"of these grains at Phi = {LOOSE[self.bed.d]} reaches {lowest - 1:.1f} a); raise "
+                             f"Hp_star above {lowest:.1f} or deposit fewer grains")
 
     def to_dict(self):
         """Attributes of the deposit's file."""
@@ -99,8 +99,8 @@ class Rain:
 
 
 def lowest_drop_height(bed, radii):
-    """One diameter above the top of a loose (Phi = 0.55) bed of these grains: the lowest fixed drop height."""
-    return bed.floor + bed_height(grain_volume(2.0 * radii, bed.d), bed.area, LOOSE) + 1.0
+    """One diameter above the top of a loose bed (Phi = 0.55 in 3D, 0.75 in 2D): the lowest fixed drop height."""
+    return bed.floor + bed_height(grain_volume(2.0 * radii, bed.d), bed.area, LOOSE[bed.d]) + 1.0
 
 
 def _release_base(rain, sim):
