@@ -11,7 +11,7 @@ velocities v about the affine field, x_dot = v + L x with L = -e_dot
    the wall when there is one) plus a body force (gravity);
 4. half kick, then the servo sets e_dot for the next step;
 5. optionally (frictionless stages, once the compression has brought the mean
-   stress to its target) the FIRE velocity mixing of Bitzek et al., PRL 97,
+   stress to 90 % of its target) the FIRE velocity mixing of Bitzek et al., PRL 97,
    170201 (2006): with power P = F.v, if P > 0 v <- (1 - alpha) v +
    alpha |v| F/|F| and, after 5 such steps in a row, dt <- min(1.1 dt, dt_max),
    alpha <- 0.99 alpha; if P <= 0, v <- 0, dt <- max(dt/2, dt_0),
@@ -73,7 +73,7 @@ def _drift(s, v, w, H, edot, dt, rot):
 
 
 FIRE_N_MIN, FIRE_INC, FIRE_DEC, FIRE_ALPHA, FIRE_ALPHA_DEC = 5, 1.1, 0.5, 0.1, 0.99
-FIRE_ARM = 0.99  # FIRE starts once the mean pressure first reaches this fraction of its target
+FIRE_ARM = 0.9  # FIRE starts once the mean pressure first reaches this fraction of its target
 FIRE_DT_MAX = 3.0  # FIRE's largest step in units of dt (stable: 0.3 sqrt(m*/K_N) at the stiffest contact)
 
 
