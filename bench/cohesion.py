@@ -4,17 +4,19 @@
    gas at Phi = 0.1): mass-radius fractal dimension over [2, 8] diameters, mean and spread
    over seeds, beside the seed's d_F ~ 1.55; and 3D from the dilute default gas (Phi = 0.01).
 2. 2D DEM with adhesion F0 = 1 and rolling resistance (qsgran.cohesion.cohesive_law):
-   direct compression of a gas and aggregation-then-compression, each along the
+   direct compression of a motionless gas (fast, strain rate 1 / T0, to P* = 0.01) and
+   aggregation-then-compression, each along the
    consolidation curve P* = 0.01, 0.03, 0.1, 0.3, 1: each step compresses at the strain rate
    1e-3 / T0 up to P*, then the stress servo holds P* to equilibrium (qsgran.cohesion.consolidate),
    each within the step budget; states that missed equilibrium are flagged equilibrium = false.
    Phi, z, loops, the force indeterminacy h beside 3 L - W, the fraction of tensile contacts,
    the mass-radius dimension and blob size of the packing, measured pressure and residuals.
-   Then aggregation and direct compression with mu_r = 0.05 at P* = 0.01, if the budget allows.
+   Then, at P* = 0.01 if the budget allows: a slow direct compression (1e-3 / T0), and both
+   procedures with mu_r = 0.05.
 
 Prints one JSON object and writes bench/results/cohesion.json.
 
-Usage: python bench/cohesion.py [--n 200] [--steps 1500000] [--seeds 10] [--budget 600]
+Usage: python bench/cohesion.py [--n 200] [--steps 1500000] [--seeds 10] [--budget 660]
 """
 import argparse
 import os
@@ -24,8 +26,8 @@ import numpy as np
 
 from qsgran.aggregation import aggregate_gas, fractal_dimension, unwrap
 from qsgran.analysis.loops import force_indeterminacy, loop_count, rigid_joint_indeterminacy
-from qsgran.cohesion import (aggregated_start, cohesive_law, cohesive_simulation, consolidate, gas_start,
-                             loose_structure, pull_off_deflection)
+from qsgran.cohesion import (aggregated_start, cohesive_law, cohesive_simulation, compress, consolidate,
+                             gas_start, loose_structure, pull_off_deflection)
 import report  # bench/report.py, beside this script
 
 P_STARS = (0.01, 0.03, 0.1, 0.3, 1.0)
@@ -55,7 +57,7 @@ def describe(sim, state):
             "mass_radius_dimension_1.5_to_5": d_f, "blob_size": xi}
 
 
-def curve(procedure, n, steps, seed, law, deadline, p_stars=P_STARS):
+def curve(procedure, n, steps, seed, law, deadline, p_stars=P_STARS, direct_rate=1.0):
     """Consolidation curve of one procedure; stops (and says so) when the wall-time deadline passes."""
     start = time.perf_counter()
     fractal = None
@@ -65,14 +67,17 @@ def curve(procedure, n, steps, seed, law, deadline, p_stars=P_STARS):
     else:
         packing = gas_start(n, 2, phi0=0.3, seed=seed)
     sim = cohesive_simulation(packing, law, p_stars[0])
+    if procedure == "direct":
+        compress(sim, p_stars[0], direct_rate, steps)
     states = []
     for p_star in p_stars:
         if time.perf_counter() > deadline:
             break
         states += [describe(sim, s) for s in consolidate(sim, [p_star], steps)]
     return {"procedure": procedure, "n": n, "seed": seed, "mu_r": law.rolling.mu_r, "phi_start": packing.solid_fraction,
-            "aggregate_fractal_dimension": fractal, "states": states, "complete": len(states) == len(p_stars),
-            "wall_time": time.perf_counter() - start, "dt": sim.dt}
+            "direct_rate": direct_rate if procedure == "direct" else None, "aggregate_fractal_dimension": fractal,
+            "states": states, "complete": len(states) == len(p_stars), "wall_time": time.perf_counter() - start,
+            "dt": sim.dt}
 
 
 def main():
@@ -81,7 +86,7 @@ def main():
     parser.add_argument("--steps", type=int, default=1500000,
                         help="step budget of each compression and each equilibration")
     parser.add_argument("--seeds", type=int, default=10, help="aggregates per fractal-dimension estimate")
-    parser.add_argument("--budget", type=float, default=600.0, help="wall-time budget of the DEM part (s)")
+    parser.add_argument("--budget", type=float, default=660.0, help="wall-time budget of the DEM part (s)")
     args = parser.parse_args()
     start = time.perf_counter()
     law = cohesive_law()
@@ -91,9 +96,10 @@ def main():
               "fractal_2d": fractal_dimensions(2, 1000, args.seeds),
               "fractal_3d": fractal_dimensions(3, 1000, max(3, args.seeds // 2 - 1))}
     deadline = time.perf_counter() + args.budget
-    result["direct"] = curve("direct", args.n, args.steps, 0, law, time.perf_counter() + 0.4 * args.budget)
-    result["aggregation"] = curve("aggregation", args.n, args.steps, 0, law, time.perf_counter() + 0.4 * args.budget)
-    # larger rolling resistance at the lowest pressure, with what is left of the budget
+    result["direct"] = curve("direct", args.n, args.steps, 0, law, time.perf_counter() + 0.25 * args.budget)
+    result["aggregation"] = curve("aggregation", args.n, args.steps, 0, law, time.perf_counter() + 0.5 * args.budget)
+    # a slow direct compression (it aggregates on the way), and a larger rolling resistance, at P* = 0.01
+    result["direct_slow"] = curve("direct", args.n, args.steps, 0, law, deadline, P_STARS[:1], direct_rate=1e-3)
     stiff = cohesive_law(mu_r=0.05)
     result["mu_r_0.05"] = {p: curve(p, args.n, args.steps, 0, stiff, deadline, P_STARS[:1])
                            for p in ("aggregation", "direct")}

@@ -5,8 +5,9 @@ The seed's third family of assembling processes (J.-N. Roux, lecture notes,
 011303, 2007): grains with adhesion F0 and rolling resistance mu_r
 (:class:`qsgran.laws.Adhesion`, :class:`qsgran.laws.RollingResistance`) either
 
-1. ``"direct"``: start as a granular gas of isolated grains and are compressed
-   directly to the reduced pressure P*, or
+1. ``"direct"``: start as a motionless granular gas of isolated grains and are
+   compressed fast (strain rate ~ 1 / T0, faster than they aggregate) to the
+   reduced pressure P*, or
 2. ``"aggregation"``: first aggregate (ballistic cluster-cluster aggregation of
    rigid sticky grains, :mod:`qsgran.aggregation`, until one cluster remains),
    then are compressed to P*,
@@ -326,7 +327,7 @@ class Consolidation:
 
 
 def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=None, polydispersity=1.4,
-                     rate=1e-3, servo_periods=0.1, criterion=None, indeterminacy=False,
+                     rate=1e-3, direct_rate=1.0, servo_periods=0.1, criterion=None, indeterminacy=False,
                      fractal_range=(2.0, 8.0)):
     """Direct compression or aggregation-then-compression, then the consolidation curve.
 
@@ -351,6 +352,11 @@ def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=Non
         a_max / a_min of the uniform diameter distribution.
     rate, servo_periods : float
         Strain rate (per T0) of the compressions and n_c of the servo (:func:`consolidate`).
+    direct_rate : float
+        Strain rate (per T0) of the first compression of the ``"direct"`` procedure.
+        It must be fast against aggregation for the seed's dense direct state: a
+        motionless gas compressed slowly aggregates on the way (2D, N = 200,
+        P* = 0.01: Phi = 0.55 at 1e-3, 0.54 at 0.3, 0.69-0.72 over 3 seeds at 1).
     criterion : Criterion, optional
         Equilibrium thresholds.
     indeterminacy : bool
@@ -378,6 +384,8 @@ def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=Non
     if len(p_stars) == 0:
         raise InputError("p_stars: expected at least one reduced pressure")
     sim = cohesive_simulation(packing, law, p_stars[0], criterion)
+    if procedure == "direct":  # fast: the grains jam before they can aggregate
+        compress(sim, p_stars[0], direct_rate, steps)
     states = consolidate(sim, p_stars, steps, rate, servo_periods, indeterminacy)
     return Consolidation(procedure, states, fractal, n_agg, sim)
 
