@@ -135,8 +135,9 @@ class CohesiveState:
 
     def to_dict(self):
         """Plain dict for JSON output."""
-        return {"p_star": self.p_star, "pressure": self.pressure, "solid_fraction": self.solid_fraction, "coordination": self.coordination,
-                "loops": self.loops, "indeterminacy": self.indeterminacy, "steps": self.steps,
+        return {"p_star": self.p_star, "pressure": self.pressure, "solid_fraction": self.solid_fraction,
+                "coordination": self.coordination, "loops": self.loops, "indeterminacy": self.indeterminacy,
+                "steps": self.steps,
                 "equilibrium": self.equilibrium, **self.residuals}
 
 
