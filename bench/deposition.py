@@ -9,9 +9,11 @@ homogeneous pluviated layer, a denser bottom for the fixed-height drop, a2 and
 a4 far from 0 for grainwise deposition, an inhomogeneous dumped layer.
 
 Reduced units: a = 1, m(a) = 1, g = A/M (the bottom stress is the stress unit,
-kappa is the bottom's stiffness number; qsgran.deposition.geometry).
+kappa is the bottom's stiffness number; qsgran.deposition.geometry). The 3D
+pluviation and the drop are repeated with the next seed (parts
+*_next_seed) for the sample-to-sample spread.
 
-    python bench/deposition.py            # the full set (sizes below), ~15-20 min on one core
+    python bench/deposition.py            # every part (sizes below), ~25 min on a shared machine
     python bench/deposition.py --quick    # small sizes, a smoke run
     python bench/deposition.py --parts drop   # rerun one part, keep the others from the results file
 """
@@ -59,10 +61,10 @@ def measured(sim, bed, report_, margins):
             **({"Q_star_measured": report_["Q_star_measured"]} if "Q_star_measured" in report_ else {})}
 
 
-def pluviation(sizes, seed):
+def pluviation(sizes, seed, qs=None):
     bed = Bed(Params(kappa=KAPPA3, mu=MU, zeta=ZETA, d=3), width=sizes["width3"], wall="rough")
     runs = []
-    for q in sizes["q"]:
+    for q in sizes["q"] if qs is None else qs:
         for hp in sizes["hp"]:
             start = time.perf_counter()
             sim, rep = rain_deposit(Rain(bed, hp_star=hp, q_star=q), sizes["n3"], seed, STEPS)
@@ -134,8 +136,9 @@ def halves(run):
     return float(phi[:len(phi) // 2].mean() - phi[len(phi) // 2:].mean())
 
 
-def trends(runs, dropped, two_d):
-    """The seed's qualitative statements, each as measured values and a verdict."""
+def trends(runs, dropped, two_d, repeated=None, repeated_drop=None):
+    """The seed's qualitative statements, each as measured values and a verdict (``repeated``: the
+    next seed's runs, for the sample-to-sample spread of Phi)."""
     table = {(r["Hp_star"], r["Q_star"]): r for r in runs}
     hps = sorted({k[0] for k in table})
     qs = sorted({k[1] for k in table})
@@ -148,16 +151,19 @@ def trends(runs, dropped, two_d):
             "drop_dphi_dz": dropped["dphi_dz"], "drop_denser_at_bottom": dropped["dphi_dz"] < 0,
             "pluviation_lower_minus_upper": [halves(r) for r in runs], "drop_lower_minus_upper": halves(dropped),
             "drop_gradient_beyond_pluviation_spread": abs(halves(dropped)) > max(abs(halves(r)) for r in runs),
+            **({"drop_next_seed_lower_minus_upper": halves(repeated_drop)} if repeated_drop else {}),
             "grainwise_a2_a4": [two_d["grainwise"]["a2"], two_d["grainwise"]["a4"]],
             "dump_a2_a4": [two_d["dump"]["a2"], two_d["dump"]["a4"]],
-            "phi_std_grainwise_vs_dump": [two_d["grainwise"]["phi_std"], two_d["dump"]["phi_std"]]}
+            "phi_std_grainwise_vs_dump": [two_d["grainwise"]["phi_std"], two_d["dump"]["phi_std"]],
+            **({"phi_two_seeds": [[r["Hp_star"], r["Q_star"], table[(r["Hp_star"], r["Q_star"])]["phi"], r["phi"]]
+                                  for r in repeated]} if repeated else {})}
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes (smoke run)")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--parts", default="pluviation,drop,layers_2d",
+    parser.add_argument("--parts", default=",".join(PARTS),
                         help="comma-separated parts to run; the others are read back from the results file")
     args = parser.parse_args()
     sizes = QUICK if args.quick else FULL
@@ -175,12 +181,29 @@ def main():
         result[part] = PARTS[part](sizes, args.seed)
         times[part] = {"wall_time": time.perf_counter() - start, "cpu_time": time.process_time() - cpu,
                        "load_average": os.getloadavg()[0]}
-    result["trends"] = trends(result["pluviation"], result["drop"], result["layers_2d"])
+    result["trends"] = trends(result["pluviation"], result["drop"], result["layers_2d"],
+                              result.get("pluviation_next_seed"), result.get("drop_next_seed"))
     result["wall_time"] = sum(times[p]["wall_time"] for p in PARTS if p in times)
     report.write(result, name)
 
 
-PARTS = {"pluviation": pluviation, "drop": drop, "layers_2d": layers}
+def repeat(sizes, seed):
+    """The largest-Q* row of the pluviation again with the next seed (the sample-to-sample spread).
+
+    The smaller-Q* row was tried too: at H_p* = 16 with seed 1 the relaxation hit its 3e6-step budget
+    with the force residual at 2.7e-3 <F_N> while the kinetic energy of the grains with >= 2 contacts
+    was 1e-25 P a^3 per grain: presumably a grain moving on fewer than two contacts (not verified).
+    """
+    return pluviation(sizes, seed + 1, qs=sizes["q"][-1:])
+
+
+def repeat_drop(sizes, seed):
+    """The fixed-height drop again with the next seed."""
+    return drop(sizes, seed + 1)
+
+
+PARTS = {"pluviation": pluviation, "drop": drop, "layers_2d": layers, "pluviation_next_seed": repeat,
+         "drop_next_seed": repeat_drop}
 
 
 if __name__ == "__main__":
