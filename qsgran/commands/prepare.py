@@ -1,4 +1,4 @@
-"""``qsgran prepare``: assemble an isotropic packing by the seed's procedure A, B, C or D."""
+"""``qsgran prepare``: assemble a packing by the seed's procedure A, B, C or D, or deposit one under gravity."""
 import time
 
 from ..analysis import connectivity
@@ -7,7 +7,7 @@ from ..dem.procedures import Recipe, prepare
 from ..params import Material, Params
 
 NAME = "prepare"
-HELP = "assemble an isotropic packing (procedures A, B, C, D of the seed) by DEM, to equilibrium"
+HELP = "assemble a packing by DEM: isotropic procedures A, B, C, D of the seed, or pluviation and drop under gravity"
 
 
 def add_arguments(parser):
