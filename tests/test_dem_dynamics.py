@@ -4,7 +4,7 @@ import pytest
 
 from qsgran.cell import Cell
 from qsgran.dem import Simulation
-from qsgran.laws import from_name
+from qsgran.laws import ViscousDamping, from_name
 from qsgran.packing import Packing, granular_gas
 
 
@@ -53,6 +53,13 @@ def test_restitution_formula_without_cutoff_in_the_small_damping_limit():
     zeta = 0.02
     assert restitution_linear_clipped(zeta) == pytest.approx(np.exp(-np.pi * zeta / np.sqrt(1 - zeta ** 2)),
                                                              rel=2e-3)
+
+
+@pytest.mark.parametrize("zeta", [0.05, 0.3, 0.6])
+def test_the_laws_clamped_restitution_equals_this_derivation(zeta):
+    """qsgran.laws (Schwager and Poeschel's form) against the independent derivation above, to round-off."""
+    assert ViscousDamping(zeta).restitution_linear_clamped() == pytest.approx(restitution_linear_clipped(zeta),
+                                                                             rel=1e-12)
 
 
 @pytest.mark.parametrize("d", [2, 3])

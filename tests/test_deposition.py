@@ -14,19 +14,6 @@ from qsgran.laws import from_name
 from qsgran.params import Params
 
 
-def restitution_linear_clamped(zeta):
-    """Restitution of the linear spring-dashpot when the contact ends at F_N = 0 (zeta < 1).
-
-    The overlap x = (v0/w) exp(-beta t) sin(w t), beta = zeta w0, w = w0 sqrt(1 - zeta^2); the force
-    m (w0^2 x + 2 beta x') vanishes at w t_e = pi - atan2(2 beta w, w0^2 - 2 beta^2), before x = 0, and
-    e = exp(-beta t_e) ((beta/w) sin(w t_e) - cos(w t_e)) (T. Schwager and T. Poeschel, PRE 78, 051304,
-    2008). It exceeds exp(-pi zeta / sqrt(1 - zeta^2)), the return to x = 0 of the unclamped oscillator.
-    """
-    beta, w = zeta, np.sqrt(1.0 - zeta ** 2)  # units of w0
-    phase = np.pi - np.arctan2(2.0 * beta * w, 1.0 - 2.0 * beta ** 2)
-    return float(np.exp(-beta * phase / w) * (beta / w * np.sin(phase) - np.cos(phase)))
-
-
 def restitution_hertz_ode(law, mass, radius, speed):
     """Independent: integrate m x'' = -F_e(x) - 2 zeta sqrt(m K_N(x)) x' until the total force vanishes."""
     a_star, e_tilde, zeta = 4.0 * radius, law.normal.e_tilde, law.damping.zeta
@@ -68,7 +55,7 @@ def test_linear_bounce_has_the_closed_form_restitution(d):
     zeta = 0.3
     law = from_name("linear-linear", kn=1e5, mu=0.3, zeta=zeta)
     e = _bounce(law, d, 1.0)
-    expected = restitution_linear_clamped(zeta)
+    expected = law.damping.restitution_linear_clamped()
     # gravity during the contact changes v by g t_c ~ 1e-5 of v; velocity Verlet with 150 steps per
     # contact is accurate to ~(w dt)^2 ~ 1e-3: 0.5 % covers both
     np.testing.assert_allclose(e, expected, rtol=5e-3)
