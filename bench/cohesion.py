@@ -4,15 +4,13 @@
    gas at Phi = 0.1): mass-radius fractal dimension over [2, 8] diameters, mean and spread
    over seeds, beside the seed's d_F ~ 1.55; and 3D from the dilute default gas (Phi = 0.01).
 2. 2D DEM with adhesion F0 = 1 and rolling resistance (qsgran.cohesion.cohesive_law):
-   direct compression of a motionless gas (fast, strain rate 1 / T0, to P* = 0.01) and
-   aggregation-then-compression, each along the
+   direct compression of a motionless gas and aggregation-then-compression, each along the
    consolidation curve P* = 0.01, 0.03, 0.1, 0.3, 1: each step compresses at the strain rate
    1e-3 / T0 up to P*, then the stress servo holds P* to equilibrium (qsgran.cohesion.consolidate),
    each within the step budget; states that missed equilibrium are flagged equilibrium = false.
    Phi, z, loops, the force indeterminacy h beside 3 L - W, the fraction of tensile contacts,
    the mass-radius dimension and blob size of the packing, measured pressure and residuals.
-   Then, at P* = 0.01 if the budget allows: a slow direct compression (1e-3 / T0), and both
-   procedures with mu_r = 0.05.
+   Then both procedures with mu_r = 0.05 at P* = 0.01, if the budget allows.
 
 Prints one JSON object and writes bench/results/cohesion.json.
 
@@ -57,7 +55,7 @@ def describe(sim, state):
             "mass_radius_dimension_1.5_to_5": d_f, "blob_size": xi}
 
 
-def curve(procedure, n, steps, seed, law, deadline, p_stars=P_STARS, direct_rate=1.0):
+def curve(procedure, n, steps, seed, law, deadline, p_stars=P_STARS, direct_rate=1e-3):
     """Consolidation curve of one procedure; stops (and says so) when the wall-time deadline passes."""
     start = time.perf_counter()
     fractal = None
@@ -96,10 +94,9 @@ def main():
               "fractal_2d": fractal_dimensions(2, 1000, args.seeds),
               "fractal_3d": fractal_dimensions(3, 1000, max(3, args.seeds // 2 - 1))}
     deadline = time.perf_counter() + args.budget
-    result["direct"] = curve("direct", args.n, args.steps, 0, law, time.perf_counter() + 0.25 * args.budget)
+    result["direct"] = curve("direct", args.n, args.steps, 0, law, time.perf_counter() + 0.35 * args.budget)
     result["aggregation"] = curve("aggregation", args.n, args.steps, 0, law, time.perf_counter() + 0.5 * args.budget)
-    # a slow direct compression (it aggregates on the way), and a larger rolling resistance, at P* = 0.01
-    result["direct_slow"] = curve("direct", args.n, args.steps, 0, law, deadline, P_STARS[:1], direct_rate=1e-3)
+    # a larger rolling resistance, at P* = 0.01
     stiff = cohesive_law(mu_r=0.05)
     result["mu_r_0.05"] = {p: curve(p, args.n, args.steps, 0, stiff, deadline, P_STARS[:1])
                            for p in ("aggregation", "direct")}

@@ -6,8 +6,7 @@ The seed's third family of assembling processes (J.-N. Roux, lecture notes,
 (:class:`qsgran.laws.Adhesion`, :class:`qsgran.laws.RollingResistance`) either
 
 1. ``"direct"``: start as a motionless granular gas of isolated grains and are
-   compressed fast (strain rate ~ 1 / T0, faster than they aggregate) to the
-   reduced pressure P*, or
+   compressed directly to the reduced pressure P*, or
 2. ``"aggregation"``: first aggregate (ballistic cluster-cluster aggregation of
    rigid sticky grains, :mod:`qsgran.aggregation`, until one cluster remains),
    then are compressed to P*,
@@ -214,8 +213,9 @@ def compress(sim, p_star, rate=1e-3, steps=2_000_000, chunk=2000):
     sim.control = CellControl(np.zeros((d, d), bool), np.zeros((d, d)), rate * np.eye(d), pressure=p_star,
                               inertia=cap, inertia_gas=cap)
     start = sim.step
+    chunk = max(1, min(int(chunk), int(1e-3 / (rate * sim.dt))))  # checks at least every 1e-3 of strain
     while sim.step - start < steps and sim.p_avg < p_star:
-        sim.run(min(int(chunk), steps - (sim.step - start)))
+        sim.run(min(chunk, steps - (sim.step - start)))
     return sim.step - start
 
 
@@ -328,7 +328,7 @@ class Consolidation:
 
 
 def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=None, polydispersity=1.4,
-                     rate=1e-3, direct_rate=1.0, servo_periods=0.1, criterion=None, indeterminacy=False,
+                     rate=1e-3, direct_rate=None, servo_periods=0.1, criterion=None, indeterminacy=False,
                      fractal_range=(2.0, 8.0)):
     """Direct compression or aggregation-then-compression, then the consolidation curve.
 
@@ -353,11 +353,13 @@ def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=Non
         a_max / a_min of the uniform diameter distribution.
     rate, servo_periods : float
         Strain rate (per T0) of the compressions and n_c of the servo (:func:`consolidate`).
-    direct_rate : float
-        Strain rate (per T0) of the first compression of the ``"direct"`` procedure.
-        It must be fast against aggregation for the seed's dense direct state: a
-        motionless gas compressed slowly aggregates on the way (2D, N = 200,
-        P* = 0.01: Phi = 0.55 at 1e-3, 0.54 at 0.3, 0.69-0.72 over 3 seeds at 1).
+    direct_rate : float, optional
+        Strain rate (per T0) of the first compression of the ``"direct"``
+        procedure (default ``rate``). Measured (2D, N = 200, seed 0, P* = 0.01):
+        Phi = 0.55 at 1e-3, 0.51-0.53 at 0.1-1 (not equilibrated in 1.5e6 steps):
+        a motionless gas compressed at a controlled rate aggregates on the way.
+        Only an overshoot to a much higher pressure followed by unloading to
+        P* = 0.01 gave a dense state (0.80).
     criterion : Criterion, optional
         Equilibrium thresholds.
     indeterminacy : bool
@@ -385,7 +387,7 @@ def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=Non
     if len(p_stars) == 0:
         raise InputError("p_stars: expected at least one reduced pressure")
     sim = cohesive_simulation(packing, law, p_stars[0], criterion)
-    if procedure == "direct":  # fast: the grains jam before they can aggregate
+    if procedure == "direct" and direct_rate is not None:
         compress(sim, p_stars[0], direct_rate, steps)
     states = consolidate(sim, p_stars, steps, rate, servo_periods, indeterminacy)
     return Consolidation(procedure, states, fractal, n_agg, sim)
