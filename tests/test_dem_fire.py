@@ -44,7 +44,7 @@ def test_fire_is_refused_with_friction():
 
 @pytest.mark.slow
 def test_fire_does_not_stay_on_after_a_stage():
-    recipe = Recipe("A", Params(kappa=1000.0, mu=0.3, zeta=0.98, inertia=1e-3, d=2))
+    recipe = Recipe("A", Params(kappa=1000.0, mu=0.3, zeta=0.98, inertia=1e-3, d=2), fire=True)
     sim, reports = prepare(recipe, 40, seed=1, steps=2_000_000)
     assert not sim.fire and all(r["equilibrium"] for r in reports)
     assert np.all(np.isfinite(sim.a["v"]))

@@ -60,10 +60,12 @@ class Recipe:
         rms speed (in sqrt(aP/m)) given to the grains in C, and the duration of the
         frictionless, undamped collisions (in sqrt(m/(aP))).
     fire : bool
-        Relax the frictionless compressions by FIRE once the grains touch
-        (:mod:`qsgran.dem.integrator`; default True). The frictionless state at
+        Relax the end of the frictionless compressions by FIRE
+        (:mod:`qsgran.dem.integrator`; default False). The frictionless state at
         rest is the minimum of the elastic energy plus P V that the damped
-        dynamics also reaches, only much more slowly.
+        dynamics also reaches, more slowly; but under the servo-controlled cell
+        FIRE can keep a small packing (N = 80) from ever settling, so it stays
+        an option until the cell control is adapted to it.
     """
 
     procedure: str
@@ -74,7 +76,7 @@ class Recipe:
     dilation: float = 1.005
     agitation_speed: float = 0.1
     agitation_time: float = 20.0
-    fire: bool = True
+    fire: bool = False
 
     def __post_init__(self):
         if self.procedure not in PROCEDURES:
