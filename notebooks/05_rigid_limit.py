@@ -175,7 +175,7 @@ def network(state):
 def series(seed):
     """DEM forces at the three kappas and the rigid forces on one isostatic network, or None."""
     soft_params = Params(kappa=kappas[0], mu=0.0, law="linear", d=2, inertia=1e-3)
-    soft = relaxed(prepare(Recipe("D", soft_params), n=30, seed=seed, steps=400000)[0].packing, kappas[0])
+    soft = relaxed(prepare(Recipe("D", soft_params, fire=True), n=30, seed=seed, steps=400000)[0].packing, kappas[0])
     ij, fn_soft = network(soft)
     if len(ij) != 2 * (len(np.unique(ij)) - 1) + 1:
         return None                                          # a redundant contact at kappa = 1e3

@@ -59,7 +59,7 @@ def kappa_series(d, n, seed, reference=0):
     samples are skipped (the caller takes the next seed).
     """
     params = Params(kappa=KAPPAS[0], mu=0.0, law="linear", d=d, inertia=1e-3)
-    recipe = Recipe("D", params, polydispersity=1.4)          # identical spheres would crystallise
+    recipe = Recipe("D", params, polydispersity=1.4, fire=True)  # identical spheres would crystallise
     sim = relaxed(prepare(recipe, n=n, seed=seed, steps=400000)[0].packing, KAPPAS[reference], d)
     ij, fn_ref = network(sim)
     n_kept = len(np.unique(ij))
