@@ -24,8 +24,9 @@ import numpy as np
 
 from qsgran.aggregation import aggregate_gas, fractal_dimension, unwrap
 from qsgran.analysis.loops import force_indeterminacy, loop_count, rigid_joint_indeterminacy
+from qsgran.analysis.fractal import loose_structure
 from qsgran.cohesion import (aggregated_start, cohesive_law, cohesive_simulation, compress, consolidate,
-                             gas_start, loose_structure, pull_off_deflection)
+                             gas_start, pull_off_deflection)
 import report  # bench/report.py, beside this script
 
 P_STARS = (0.01, 0.03, 0.1, 0.3, 1.0)

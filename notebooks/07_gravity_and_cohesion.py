@@ -153,7 +153,7 @@ plt.xlabel("time / sqrt(a/g)"), plt.ylabel("height y / a"), plt.title("bulk dump
 # sticky grains without a rolling-resistance limit gives trees (z = 2 (N - 1)/N) with a fractal
 # dimension near 1.55 in 2D (`qsgran.aggregation`). Aggregating before compressing gives much looser
 # states at a small reduced pressure P* = a^(d-1) P / F0 than compressing isolated grains directly
-# (`qsgran.cohesion.prepare_cohesive`, written by the cohesion engineer; units a = m = F0 = 1).
+# (`qsgran.cohesion.prepare_cohesive`; units a = m = F0 = 1).
 # In the small mode the DEM stages get a tiny step budget and do not reach equilibrium (flagged
 # below); `bench/cohesion.py` has the measured consolidation curves.
 

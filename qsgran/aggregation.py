@@ -345,7 +345,7 @@ def fractal_dimension(x, r_min=2.0, r_max=8.0, n_r=16):
     side L (kappa_2 = 8/(3 pi), kappa_3 = 9/8), so r_max must stay well below the
     size of the set; and crowding: a final aggregate grown in a periodic cell
     from a gas at solid fraction phi is fractal only below the crossover
-    xi ~ a phi^(-1/(d - d_F)) (the blob size, :func:`qsgran.cohesion.blob_size`),
+    xi ~ a phi^(-1/(d - d_F)) (the blob size, :func:`qsgran.analysis.fractal.blob_size`),
     above which it fills space homogeneously. In 2D xi is large (phi = 0.1:
     d_F = 1.52-1.54 over [2, 8] for phi = 0.1 to 0.03, N = 2000); in 3D xi is a few
     diameters at phi = 0.1 and the fit over [2, 8] rises with N towards 3 (measured

@@ -25,7 +25,6 @@ cohesion dominates for P* << 1 (loose states), pressure for P* >> 1.
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .aggregation import DEFAULT_PHI, aggregate_gas, fractal_dimension, unwrap
 from .analysis.loops import force_indeterminacy, loop_count
@@ -33,7 +32,7 @@ from .checks import as_array, dimension, positive
 from .dem import CellControl, Simulation
 from .errors import ConvergenceError, InputError
 from .laws import Adhesion, ContactLaw, Coulomb, HertzNormal, MindlinTangential, RollingResistance, ViscousDamping
-from .packing import Packing, draw_diameters, granular_gas, unit_ball_volume
+from .packing import Packing, draw_diameters, granular_gas
 
 PROCEDURES = ("direct", "aggregation")
 
@@ -391,54 +390,3 @@ def prepare_cohesive(procedure, n, d, p_stars, steps, law=None, seed=0, phi0=Non
         compress(sim, p_stars[0], direct_rate, steps)
     states = consolidate(sim, p_stars, steps, rate, servo_periods, indeterminacy)
     return Consolidation(procedure, states, fractal, n_agg, sim)
-
-
-def periodic_mass_radius(packing, r):
-    """M(r): mean number of grain centres within r of a centre, periodic (orthorhombic cell, r < L/2).
-
-    The mass-radius relation of a packing in its periodic cell (minimum image);
-    cf. :func:`qsgran.aggregation.mass_radius` for an unwrapped aggregate.
-    """
-    H = packing.cell.H
-    if np.any(np.abs(H - np.diag(np.diag(H))) > 0):
-        raise InputError("packing: the periodic mass-radius count needs an orthorhombic (diagonal) cell")
-    r = as_array(r, "r", shape=(None,))
-    box = np.diag(H).copy()
-    if r.max() >= box.min() / 2:
-        raise InputError(f"r: radii must stay below half the smallest cell width {box.min() / 2:.6g}")
-    tree = cKDTree(packing.cell.wrap(packing.x) % box, boxsize=box)
-    return tree.count_neighbors(tree, r) / packing.n
-
-
-def loose_structure(packing, r_min=1.5, r_max=5.0, n_r=12):
-    """Mass-radius fractal dimension of a (compressed) packing and its blob size.
-
-    Fits log M(r) = log A + d_F log r on [r_min, r_max] with the periodic counts of
-    :func:`periodic_mass_radius`, and returns the crossover :func:`blob_size`
-    of the fit (infinite when d_F >= d: no fractal range).
-
-    Returns
-    -------
-    dimension_f, prefactor, xi : float
-    """
-    r = np.geomspace(positive(r_min, "r_min"), positive(r_max, "r_max"), int(n_r))
-    slope, intercept = np.polyfit(np.log(r), np.log(periodic_mass_radius(packing, r)), 1)
-    xi = blob_size(np.exp(intercept), slope, packing) if slope < packing.d else float("inf")
-    return float(slope), float(np.exp(intercept)), xi
-
-
-def blob_size(prefactor, dimension_f, packing):
-    """Crossover length xi where the fractal mass A r^d_F meets the mean mass n V_d r^d.
-
-    Below xi a loose packing is fractal, above it homogeneous (the seed's "blob
-    size", xi ~ 5-10 a at P* = 0.01):
-
-        xi = (A / (n V_d))^(1 / (d - d_F)),  n = N / V the number density,
-
-    with V_d r^d the volume of a ball of radius r.
-    """
-    d = packing.d
-    if not dimension_f < d:
-        raise InputError(f"dimension_f: a crossover needs d_F < d = {d}, got {dimension_f}")
-    density = packing.n / packing.cell.volume
-    return float((prefactor / (density * unit_ball_volume(d) * 2.0 ** d)) ** (1.0 / (d - dimension_f)))

@@ -3,8 +3,9 @@ import numpy as np
 import pytest
 
 from qsgran import Cell, Packing
-from qsgran.cohesion import (aggregated_start, blob_size, cohesive_law, consolidate, periodic_mass_radius,
-                             prepare_cohesive, pressure_of, pull_off_deflection, reduced_pressure, time_unit)
+from qsgran.analysis.fractal import blob_size, loose_structure, periodic_mass_radius
+from qsgran.cohesion import (aggregated_start, cohesive_law, consolidate, prepare_cohesive, pressure_of,
+                             pull_off_deflection, reduced_pressure, time_unit)
 from qsgran.contacts import find_contacts
 from qsgran.errors import InputError
 from qsgran.laws import from_name
@@ -88,7 +89,6 @@ def test_bad_cohesive_input():
 
 def test_loose_structure_of_a_lattice_and_of_an_aggregate():
     from qsgran.aggregation import aggregate_gas
-    from qsgran.cohesion import loose_structure
 
     side = 20
     x = np.stack(np.meshgrid(np.arange(side), np.arange(side), indexing="ij"), -1).reshape(-1, 2) + 0.5
