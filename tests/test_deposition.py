@@ -89,6 +89,21 @@ def _residual_bound(sim):
     return np.sum(np.linalg.norm(net[free], axis=1)) / (sim.packing.cell.volume / sim.packing.cell.H[-1, -1])
 
 
+def _assert_slabs_carry_the_weight_above(sim, bed):
+    """Each unit slab's sigma_v equals the weight above it per unit area; returns the contact forces.
+
+    In equilibrium the difference is bounded by the residual forces of the grains (each below
+    1e-4 <F_N> by the criterion).
+    """
+    packing, (contacts, forces) = sim.packing, sim.contacts_and_forces()
+    free = ~sim.a["frozen"]
+    edges = slab_edges(bed.floor, float(packing.x[free, -1].max()), 1.0)
+    sigma_v = stress_profile(packing, contacts, forces, edges, WallLoad.from_simulation(sim))[:, -1, -1]
+    np.testing.assert_allclose(sigma_v, _carried(packing, sim.gravity, edges, free), rtol=0,
+                               atol=_residual_bound(sim) + 1e-12)
+    return forces
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("d", [2, 3])
 def test_a_deposit_at_rest_carries_its_weight(d):
@@ -96,15 +111,8 @@ def test_a_deposit_at_rest_carries_its_weight(d):
     bed = Bed(params, width=4.0, wall="rough")
     sim, report = dump_deposit(Dump(bed, phi0=0.3), 24 if d == 2 else 40, seed=1, steps=400_000)
     assert report["equilibrium"]
-    packing, (contacts, forces) = sim.packing, sim.contacts_and_forces()
-    free = ~sim.a["frozen"]
-    edges = slab_edges(bed.floor, float(packing.x[free, -1].max()), 1.0)
-    sigma_v = stress_profile(packing, contacts, forces, edges, WallLoad.from_simulation(sim))[:, -1, -1]
-    # in equilibrium each slab's sigma_v is the weight above; the residual forces of the grains
-    # (each below 1e-4 <F_N> by the criterion) bound the difference
-    np.testing.assert_allclose(sigma_v, _carried(packing, sim.gravity, edges, free), rtol=0,
-                               atol=_residual_bound(sim) + 1e-12)
-    assert _residual_bound(sim) < 1e-4 * np.count_nonzero(free) * forces.fn[forces.fn > 0].mean()
+    forces = _assert_slabs_carry_the_weight_above(sim, bed)
+    assert _residual_bound(sim) < 1e-4 * np.count_nonzero(~sim.a["frozen"]) * forces.fn[forces.fn > 0].mean()
 
 
 @pytest.mark.slow
@@ -167,12 +175,7 @@ def test_grainwise_deposit_rests_and_dump_snapshots_keep_every_grain():
     bed = Bed(Params(kappa=1000.0, mu=0.3, zeta=0.5, law="linear", d=2), width=4.0, wall="rough")
     sim, report = grainwise_deposit(Grainwise(bed), 8, seed=3, steps=400_000)
     assert report["equilibrium"] and report["released"] == 8
-    packing, (contacts, forces) = sim.packing, sim.contacts_and_forces()
-    free = ~sim.a["frozen"]
-    edges = slab_edges(bed.floor, float(packing.x[free, -1].max()), 1.0)
-    sigma_v = stress_profile(packing, contacts, forces, edges, WallLoad.from_simulation(sim))[:, -1, -1]
-    np.testing.assert_allclose(sigma_v, _carried(packing, sim.gravity, edges, free), rtol=0,
-                               atol=_residual_bound(sim) + 1e-12)
+    _assert_slabs_carry_the_weight_above(sim, bed)
     sim, report = dump_deposit(Dump(bed, phi0=0.3), 16, seed=3, steps=400_000, snapshot_every=0.5)
     snaps = report["snapshots"]
     assert report["equilibrium"] and len(snaps["time"]) >= 4 and np.all(np.diff(snaps["time"]) > 0)

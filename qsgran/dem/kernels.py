@@ -32,7 +32,7 @@ Cundall & Strack, Geotechnique 29, 47, 1979; Agnolin & Roux, PRE 76, 061302,
    (R_i n) x (-f) + Gamma on i and (-R_j n) x f - Gamma on j (methods 5.1 step 7).
 
 A plane wall x_{d-1} = height (normal +e_{d-1}) is a grain of infinite radius and
-mass that does not move: :func:`wall_forces` applies the same law with j the
+mass that does not move: :func:`wall_geometry` sets up the same law with j the
 foot of the perpendicular from the centre of i, a* = 4 R_i, m* = m_i.
 
 The law enters as a float64 vector built by :func:`law_vector`. A force

@@ -3,7 +3,7 @@
 The last axis is vertical (z in 3D, y in 2D); gravity g >= 0 pulls along
 -e_{d-1}, so the body force on grain i is -m_i g e_{d-1}. A :class:`Wall` is the
 plane x_{d-1} = height with its normal +e_{d-1}, in contact with the grains
-below which it reaches (:func:`qsgran.dem.kernels.wall_forces`). A rough wall is
+below which it reaches (:func:`qsgran.dem.kernels.wall_geometry`, then the shared law). A rough wall is
 made of frozen grains (infinite mass, never moved) laid on it.
 
 The cell stays periodic in every direction: the caller makes it tall enough
