@@ -23,7 +23,7 @@ from .checkpoint import Checkpoints
 from .integrator import FIRE_DT_MAX, advance, contact_step
 from .kernels import law_vector, work_arrays
 from .observe import Observers
-from .neighbours import build_pairs, carry_history, image_codes, pair_constants
+from .neighbours import PAIR_SKIN, build_pairs, carry_history, image_codes, moved_beyond, near_pairs, pair_constants
 from .walls import Wall, check_headroom, empty_wall_state, gravity_force, rebuild_wall_state
 
 
@@ -46,7 +46,10 @@ class Simulation(Observers, Checkpoints):
     control : CellControl, optional
         Cell control (default: fixed cell).
     skin : float
-        Verlet skin delta_s (default 0.15 mean diameters).
+        Verlet skin delta_s of the candidate list (default 0.15 mean diameters).
+    pair_skin : float
+        Skin delta_p <= delta_s of the pairs evaluated at every step, taken from
+        the candidates (default :data:`PAIR_SKIN`; :mod:`qsgran.dem.neighbours`).
     dt_fraction : float
         dt = dt_fraction sqrt(m*_min / K_N) at the stiffest contact (default 0.1). The nominal
         step takes K_N at the force ``force_scale``; ``dt_growth`` (attribute, default 1) lets the
@@ -66,11 +69,12 @@ class Simulation(Observers, Checkpoints):
     """
 
     def __init__(self, packing, law, control=None, skin=0.15, dt_fraction=0.1, force_scale=5.0,
-                 criterion=None, gravity=0.0, wall=None, frozen=None):
+                 criterion=None, gravity=0.0, wall=None, frozen=None, pair_skin=PAIR_SKIN):
         if not isinstance(packing, Packing):
             raise InputError("packing: expected a qsgran.Packing")
         d = packing.d
-        self.d, self.law, self.skin, self.dt_fraction = d, law, float(skin), float(dt_fraction)
+        self.d, self.law, self.skin, self.dt_fraction = d, law, positive(skin, "skin"), float(dt_fraction)
+        self.pair_skin = positive(min(pair_skin, self.skin), "pair_skin")
         self.control = CellControl.fixed(d) if control is None else control
         self.criterion = Criterion() if criterion is None else criterion
         H = np.eye(3)
@@ -169,20 +173,38 @@ class Simulation(Observers, Checkpoints):
         return self._inertia
 
     def _rebuild(self, fresh=False):
+        """Rebuild the evaluated pairs from the candidates (:meth:`_wrapped_candidates`), carrying the
+        springs and the last forces of the pairs still listed."""
         a = self.a
         if self.wall is not None:
             check_headroom(a["s"], a["radii"], a["H"], self.skin, self.d)
-        a["s"] = a["s"] - np.floor(a["s"])  # wrapped: the image shifts refer to s in [0, 1)
-        pi, pj, image, branch = build_pairs(a["s"], a["H"], a["radii"], self.skin, self.d)
+        shift = np.floor(a["s"])
+        a["s"] = a["s"] - shift  # wrapped: the image shifts refer to s in [0, 1)
+        pi, pj, image, branch = near_pairs(self._wrapped_candidates(shift), a["s"], a["H"], a["radii"],
+                                           self.pair_skin)
         n = len(a["radii"])
         m = len(pi)
-        new = [branch, np.zeros((m, 3)), np.zeros(m), np.zeros((m, 3))]
+        keys = ("rprev", "ft", "ktp", "roll", "fn", "ft_total")  # springs, and the forces of the last step
+        new = [branch, np.zeros((m, 3)), np.zeros(m), np.zeros((m, 3)), np.zeros(m), np.zeros((m, 3))]
         if not fresh:
-            new = carry_history(a["pi"] * n + a["pj"], pi * n + pj, [a["rprev"], a["ft"], a["ktp"], a["roll"]], new)
-        a.update(pi=pi, pj=pj, image=image, rprev=new[0], ft=new[1], ktp=new[2], roll=new[3], fn=np.zeros(m),
-                 ft_total=np.zeros((m, 3)), s_ref=a["s"].copy(), H_ref=a["H"].copy())
-        rebuild_wall_state(a, a["s"] @ a["H"].T, self.wall, self.d, self.skin)
+            new = carry_history(a["pi"] * n + a["pj"], pi * n + pj, [a[k] for k in keys], new)
+        a.update(pi=pi, pj=pj, image=image, s_ref=a["s"].copy(), H_ref=a["H"].copy(), **dict(zip(keys, new)))
+        rebuild_wall_state(a, a["s"] @ a["H"].T, self.wall, self.d, self.pair_skin)
         self._pair_data = None
+
+    def _wrapped_candidates(self, shift):
+        """The candidate pairs (pi, pj, image), their images following the wrap s <- s - shift of the grains;
+        searched again when missing or stale (grains moved by up to delta_s - delta_p since their search)."""
+        a, c = self.a, getattr(self, "_candidates", None)
+        if c is not None and len(c["s_ref"]) == len(a["s"]):
+            c["image"] += shift[c["pj"]] - shift[c["pi"]]
+            c["s_ref"] -= shift
+            if not moved_beyond(a["s"], c["s_ref"], a["H"], c["H_ref"], a["radii"].max(), self.skin,
+                                self.skin - self.pair_skin):
+                return c["pi"], c["pj"], c["image"]
+        pi, pj, image, _ = build_pairs(a["s"], a["H"], a["radii"], self.skin, self.d)
+        self._candidates = {"pi": pi, "pj": pj, "image": image, "s_ref": a["s"].copy(), "H_ref": a["H"].copy()}
+        return pi, pj, image
 
     def _kernel_data(self):
         """Pair and wall tuples of :func:`qsgran.dem.integrator.contact_step`, with the per-pair arrays in
@@ -269,7 +291,7 @@ class Simulation(Observers, Checkpoints):
         pairs, walls, soa = self._kernel_data()
         done, elapsed, rebuild = advance(grains, pairs, walls, (a["H"], a["H_ref"], a["edot"], a["stress_sum"]),
                                          (stressed, target, rate, scalars), law_vector(self.law), a["body"], a["fire"],
-                                         nsteps, self.skin, a["radii"].max(), self.d, out)
+                                         nsteps, self.pair_skin, a["radii"].max(), self.d, out)
         if done:
             self._store(soa)
         self.step += done

@@ -1,19 +1,26 @@
-"""Verlet neighbour list with a skin in the periodic deformable cell.
+"""Two-level Verlet neighbour lists with skins in the periodic deformable cell.
 
-A pair (i < j) is listed when its surfaces are closer than the skin delta_s,
-|r_ij| < R_i + R_j + delta_s, with r_ij the nearest periodic image. The pairs are
-searched with a periodic k-d tree in fractional coordinates, whose radius is
-scaled by |H^-1|_2 (the largest fractional length of a Cartesian vector of unit
-length), then filtered in real space (shared/methods.md section 5.4). The spring
-history (elastic F_T, K_T, previous branch vector) is carried across rebuilds by
-the pair key k = i N + j, matched with ``np.searchsorted``; new pairs start with
-no tangential force.
+A candidate pair (i < j) is listed when its surfaces are closer than the skin
+delta_s, |r_ij| < R_i + R_j + delta_s, with r_ij the nearest periodic image. The
+candidates are searched with a periodic k-d tree in fractional coordinates, whose
+radius is scaled by |H^-1|_2 (the largest fractional length of a Cartesian vector
+of unit length), then filtered in real space (shared/methods.md section 5.4).
+The pairs evaluated at every step are the candidates closer than a smaller
+pair skin delta_p (:func:`near_pairs`): in a dense packing most candidates within
+0.15 a are not in contact, and this inner list, rebuilt from the candidates
+without a tree search, is a quarter shorter at delta_p = 0.02 a. Each list is
+rebuilt when the grains may have moved enough to bring an unlisted pair within
+its range (:func:`moved_beyond`). The spring history (elastic F_T, K_T, previous
+branch vector) is carried across rebuilds by the pair key k = i N + j, matched
+with ``np.searchsorted``; new pairs start with no tangential force.
 """
 import numpy as np
 from scipy.spatial import cKDTree
 
 from ..cell import Cell
 from ..errors import InputError
+
+PAIR_SKIN = 0.02  # delta_p in mean diameters
 
 
 def build_pairs(s, H, radii, skin, d):
@@ -48,6 +55,35 @@ def build_pairs(s, H, radii, skin, d):
     pad[:, :d] = image[order]
     pad_branch[:, :d] = branch[order]
     return found[order, 0].copy(), found[order, 1].copy(), pad, pad_branch
+
+
+def near_pairs(candidates, s, H, radii, pair_skin):
+    """The candidates whose surfaces are closer than ``pair_skin``.
+
+    Parameters
+    ----------
+    candidates : (pi, pj, image)
+        Candidate pairs sorted by key, with their image shifts (M, 3) as floats.
+    s : (N, 3) fractional positions; H : (3, 3) padded cell matrix
+
+    Returns
+    -------
+    pi, pj, image, branch
+        As :func:`build_pairs`, with r = H (s_j - s_i + m).
+    """
+    pi, pj, image = candidates
+    branch = (s[pj] - s[pi] + image) @ H.T
+    keep = np.sqrt(np.sum(branch ** 2, axis=1)) < radii[pi] + radii[pj] + pair_skin
+    return pi[keep], pj[keep], image[keep], branch[keep]
+
+
+def moved_beyond(s, s_ref, H, H_ref, rmax, skin, margin):
+    """True if the grains moved enough since a list was built (s_ref, H_ref) that a pair farther apart
+    than ``skin`` then may now be closer than ``skin - margin``:
+    2 max|H (s - s_ref)| + |H H_ref^-1 - 1|_F (2 R_max + skin) > margin."""
+    worst = np.sqrt(np.max(np.sum(((s - s_ref) @ H.T) ** 2, axis=1), initial=0.0))
+    strain = np.linalg.norm(H @ np.linalg.inv(H_ref) - np.eye(3))
+    return 2.0 * worst + strain * (2.0 * rmax + skin) > margin
 
 
 def carry_history(old_keys, new_keys, old_arrays, fresh_arrays):
