@@ -12,10 +12,10 @@ from qsgran.params import Params
 SOFT = Params(kappa=1000.0, mu=0.3, zeta=0.98, inertia=1e-3, d=2)
 
 
-def frictionless(d, fire, n=100):
+def frictionless(d, fire, n=100, seed=3):
     """Compress a frictionless gas at P = 1 to equilibrium; returns the simulation and its report."""
     recipe = Recipe("A", Params(kappa=1000.0, mu=0.3, zeta=0.98, inertia=1e-3, d=d))
-    sim = initial_simulation(recipe, n, seed=3)
+    sim = initial_simulation(recipe, n, seed=seed)
     sim.law = recipe.params.contact_law(0.0)
     sim.control = CellControl.isotropic(1.0, d, inertia=1e-3, inertia_gas=1e-2, coupled=True)
     sim.fire = fire
@@ -41,17 +41,21 @@ def enthalpy(sim, scale):
 @pytest.mark.slow
 @pytest.mark.parametrize("d", [2, 3])
 def test_fire_reaches_the_same_kind_of_equilibrium_sooner(d):
-    damped, slow = frictionless(d, fire=False)
-    relaxed, fast = frictionless(d, fire=True)
-    assert fast["equilibrium"] and slow["equilibrium"]
-    # the criterion holds in both (force, torque, stress 1e-4, kinetic 1e-8), so the pressures agree to 1e-4
-    assert relaxed.pressure == pytest.approx(1.0, abs=1e-4)
-    # both compress identically until the target pressure is first reached; what FIRE is for is the
-    # relaxation after that, which must not take longer than the damped dynamics
-    assert fast["steps"] <= slow["steps"]
+    changes = []
+    for seed in range(5):
+        damped, slow = frictionless(d, fire=False, seed=seed)
+        relaxed, fast = frictionless(d, fire=True, seed=seed)
+        assert fast["equilibrium"] and slow["equilibrium"]
+        # the criterion holds in both (force, torque, stress 1e-4, kinetic 1e-8), so the pressures agree to 1e-4
+        assert relaxed.pressure == pytest.approx(1.0, abs=1e-4)
+        # both compress identically until the target pressure is first reached; what FIRE is for is the
+        # relaxation after that, which must not take longer than the damped dynamics
+        assert fast["steps"] <= slow["steps"]
+        changes.append(abs(relaxed.solid_fraction - damped.solid_fraction))
     # the same compression history gives the same packing density to the precision the criterion fixes it
-    # (Phi moves by O(stress residual / bulk modulus) ~ 1e-6, rearrangements after arming excepted: 2e-3)
-    assert relaxed.solid_fraction == pytest.approx(damped.solid_fraction, abs=2e-3)
+    # (O(stress residual / bulk modulus) ~ 1e-6) unless the two relaxations rearrange the packing differently,
+    # which moves Phi by up to 1e-2 at N = 100 (3 of seeds 0-9 in 3D, measured); most samples must agree
+    assert np.median(changes) <= 1e-3
 
 
 @pytest.mark.slow

@@ -37,18 +37,32 @@ from .kernels import K_R, MU, contact_law, pair_geometry, rolling_law, scatter, 
 
 
 @njit(cache=True)
-def _positions(s, H, s_ref, x):
-    """x = H s, and the largest displacement |H (s - s_ref)| since the last list build."""
-    worst = 0.0
-    for i in range(s.shape[0]):
-        disp2 = 0.0
-        for a in range(3):
-            x[i, a] = H[a, 0] * s[i, 0] + H[a, 1] * s[i, 1] + H[a, 2] * s[i, 2]
-            da = H[a, 0] * (s[i, 0] - s_ref[i, 0]) + H[a, 1] * (s[i, 1] - s_ref[i, 1]) \
-                + H[a, 2] * (s[i, 2] - s_ref[i, 2])
-            disp2 += da * da
-        worst = max(worst, disp2)
-    return np.sqrt(worst)
+def _det3(H):
+    """det H of a 3 x 3 matrix (cofactor expansion)."""
+    return (H[0, 0] * (H[1, 1] * H[2, 2] - H[1, 2] * H[2, 1]) - H[0, 1] * (H[1, 0] * H[2, 2] - H[1, 2] * H[2, 0])
+            + H[0, 2] * (H[1, 0] * H[2, 1] - H[1, 1] * H[2, 0]))
+
+
+@njit(cache=True)
+def _inverse3(H):
+    """H^-1 of a 3 x 3 matrix by cofactors (a cell matrix is well conditioned)."""
+    inv = np.empty((3, 3))
+    for a in range(3):
+        for b in range(3):
+            a1, a2, b1, b2 = (b + 1) % 3, (b + 2) % 3, (a + 1) % 3, (a + 2) % 3
+            inv[a, b] = H[a1, b1] * H[a2, b2] - H[a1, b2] * H[a2, b1]
+    return inv / _det3(H)
+
+
+@njit(cache=True)
+def _strain_norm(H, H_ref_inv):
+    """|H H_ref^-1 - 1|_F, the cell's deformation since the last list build."""
+    total = 0.0
+    for a in range(3):
+        for b in range(3):
+            e = H[a, 0] * H_ref_inv[0, b] + H[a, 1] * H_ref_inv[1, b] + H[a, 2] * H_ref_inv[2, b] - (a == b)
+            total += e * e
+    return np.sqrt(total)
 
 
 @njit(cache=True)
@@ -62,15 +76,38 @@ def _kick(v, w, force, torque, body, inv_mass, inv_moment, half_dt):
 
 
 @njit(cache=True)
-def _drift(s, v, w, H, edot, dt, rot):
-    """Deform the cell, move the grains; returns the new H."""
-    H_new = (np.eye(3) - dt * edot) @ H
-    Hinv = np.linalg.inv(H_new)
+def _kick_drift(grains, body, H, edot, dt):
+    """Steps 1-2 in one pass over the grains: half kick, deform the cell, move the grains, x = H s.
+
+    Returns
+    -------
+    H_new : (3, 3)
+    worst : float
+        The largest displacement |H (s - s_ref)| since the last list build.
+    """
+    s, v, w, force, torque, radii, mass, inv_mass, inv_moment, s_ref, x, rot = grains
+    H_new = np.empty((3, 3))
+    for a in range(3):
+        for b in range(3):
+            H_new[a, b] = H[a, b] - dt * (edot[a, 0] * H[0, b] + edot[a, 1] * H[1, b] + edot[a, 2] * H[2, b])
+    Hinv = _inverse3(H_new)
+    half_dt, worst = 0.5 * dt, 0.0
     for i in range(s.shape[0]):
+        km, ki = half_dt * inv_mass[i], half_dt * inv_moment[i]
+        for a in range(3):
+            v[i, a] += km * (force[i, a] + body[i, a])
+            w[i, a] += ki * torque[i, a]
+            rot[i, a] = dt * w[i, a]
         for a in range(3):
             s[i, a] += dt * (Hinv[a, 0] * v[i, 0] + Hinv[a, 1] * v[i, 1] + Hinv[a, 2] * v[i, 2])
-            rot[i, a] = dt * w[i, a]
-    return H_new
+        disp2 = 0.0
+        for a in range(3):
+            x[i, a] = H_new[a, 0] * s[i, 0] + H_new[a, 1] * s[i, 1] + H_new[a, 2] * s[i, 2]
+            da = H_new[a, 0] * (s[i, 0] - s_ref[i, 0]) + H_new[a, 1] * (s[i, 1] - s_ref[i, 1]) \
+                + H_new[a, 2] * (s[i, 2] - s_ref[i, 2])
+            disp2 += da * da
+        worst = max(worst, disp2)
+    return H_new, np.sqrt(worst)
 
 
 FIRE_N_MIN, FIRE_INC, FIRE_DEC, FIRE_ALPHA, FIRE_ALPHA_DEC = 5, 1.1, 0.5, 0.1, 0.99
@@ -224,16 +261,15 @@ def advance(grains, pairs, walls, cell, control, p, body, fire, nsteps, skin, rm
     dense, p_avg = out[3], out[4]
     total_mass, elapsed = mass.sum(), 0.0
     m_min = np.min(mass)
-    H_ref_inv = np.linalg.inv(H_ref)
+    H_ref_inv = _inverse3(H_ref)
     for step in range(nsteps):
         dt = fire[1]
-        _kick(v, w, force, torque, body, inv_mass, inv_moment, 0.5 * dt)
-        H[:, :] = _drift(s, v, w, H, edot, dt, rot)
-        worst = _positions(s, H, s_ref, x)
+        H_new, worst = _kick_drift(grains, body, H, edot, dt)
+        H[:, :] = H_new
         nc, kn_max, bulk_sum = contact_step(x, H, radii, pairs, walls, rot, dt, p, force, torque, stress_sum)
         _kick(v, w, force, torque, body, inv_mass, inv_moment, 0.5 * dt)
         elapsed += dt
-        volume = np.linalg.det(H)
+        volume = _det3(H)
         p_avg += (np.trace(stress_sum) / (d * volume) - p_avg) * min(1.0, dt / gas_time)
         if dense == 0.0 and p_avg >= pressure_gas * pressure:
             dense = 1.0
@@ -250,7 +286,7 @@ def advance(grains, pairs, walls, cell, control, p, body, fire, nsteps, skin, rm
             servo_rate(stress_sum, volume, bulk_sum, total_mass, d, stressed, target, rate, pressure,
                        cap if jammed else cap_gas, dense == 0.0, servo_periods, coupled == 1.0, edot)
         out[0], out[1], out[2], out[3], out[4] = nc, kn_max, bulk_sum, dense, p_avg
-        strain = np.sqrt(np.sum((H @ H_ref_inv - np.eye(3)) ** 2))
+        strain = _strain_norm(H, H_ref_inv)
         if 2.0 * worst + strain * (2.0 * rmax + skin) > skin:
             return step + 1, elapsed, True
     return nsteps, elapsed, False
