@@ -1,7 +1,7 @@
 """Compact explicit DEM in a periodic, stress- or strain-controlled cell.
 
 Modules: :mod:`~qsgran.dem.kernels` (numba contact law with objective spring
-history), :mod:`~qsgran.dem.neighbours` (Verlet list), :mod:`~qsgran.dem.control`
+history), :mod:`~qsgran.dem.neighbours` (two-level Verlet lists), :mod:`~qsgran.dem.control`
 (cell servo), :mod:`~qsgran.dem.integrator` (velocity Verlet),
 :mod:`~qsgran.dem.equilibrium` (criterion), :mod:`~qsgran.dem.engine`
 (:class:`Simulation`: runs, checkpoints, progress), :mod:`~qsgran.dem.procedures`
@@ -36,17 +36,20 @@ Checkpoint layout (``/dem`` group of a qsgran file, arrays padded to 3 component
 ``s`` (N,3) fractional positions, ``H`` (3,3) cell (H_zz = 1 in 2D), ``radii``,
 ``v``, ``w`` (N,3) velocities and spins, ``force``, ``torque`` (N,3) of the last
 evaluation, ``body`` (N,3) body force, ``s_ref``, ``H_ref`` (last list build),
-``edot`` (3,3) cell strain rate, ``stress_sum`` (3,3), pair list ``pi``, ``pj``,
+``edot`` (3,3) cell strain rate, ``stress_sum`` (3,3), the evaluated pairs ``pi``, ``pj``,
 ``image`` (M,3), spring history ``rprev`` (M,3) branch, ``ft`` (M,3) elastic F_T,
 ``ktp`` (M,) K_T, ``roll`` (M,3) elastic rolling torque, and the last ``fn``,
 ``ft_total``; ``frozen`` (N,) grains held fixed; the wall list ``wi`` (K,) with
 its history ``wxprev`` (K,3) positions, ``wft``, ``wktp``, ``wroll``, ``wfn``,
 ``wft_total``; ``fire`` (6,) the FIRE state (on, dt, alpha, steps with P > 0,
 dt_max, dt_0); attributes ``step``, ``time``, ``dt``, ``dense``, ``d``, ``skin``,
-``dt_fraction``, ``law``, ``control``, ``gravity``, ``wall`` and the thresholds
+``pair_skin``, ``dt_fraction``, ``law``, ``control``, ``gravity``, ``wall`` and the thresholds
 ``equilibrium.*``. Files written before the rolling, wall and FIRE arrays
-existed load with those arrays empty or zero. The engine uses no random numbers
-after set-up.
+existed load with those arrays empty or zero, and files without ``pair_skin``
+with the default. The candidate list of the pairs is not saved: it is searched
+again on resume, which leaves the trajectory unchanged (the evaluated pairs are
+all the candidates within ``pair_skin``, whichever search found them). The engine
+uses no random numbers after set-up.
 """
 from .control import CellControl
 from .engine import Simulation

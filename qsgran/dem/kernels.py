@@ -218,7 +218,7 @@ def contact_law(work, a_star, mstar, ft, ktp, p, mu, inv_dt, fn_out, stress):
         t0, t1, t2 = t0 * keep, t1 * keep, t2 * keep
         ft[0, c], ft[1, c], ft[2, c] = t0, t1, t2
         ktp[c] = kt * on
-        alpha_t = 2.0 * zeta_t * on * np.sqrt(kt / (kn + TINY)) * root_mk * inv_dt
+        alpha_t = 2.0 * zeta_t * on * np.sqrt(mstar[c] * kt) * inv_dt  # = 2 zeta_t sqrt(K_T/K_N) sqrt(m* K_N)/dt
         t0, t1, t2 = t0 + alpha_t * u0, t1 + alpha_t * u1, t2 + alpha_t * u2
         fn = fn * on
         fn_out[c] = fn
