@@ -37,7 +37,8 @@ class Checkpoints:
         attrs = {"step": self.step, "time": self.time, "dt": self.dt, "dt_nominal": self.dt_nominal,
                  "dt_growth": self.dt_growth, "dense": self.dense, "p_avg": self.p_avg,
                  "d": self.d,
-                 "skin": self.skin, "pair_skin": self.pair_skin, "dt_fraction": self.dt_fraction, "n_contacts": self.n_contacts,
+                 "skin": self.skin, "pair_skin": self.pair_skin, "dt_fraction": self.dt_fraction,
+                 "n_contacts": self.n_contacts,
                  "kn_max": self.kn_max, "bulk_sum": self.bulk_sum, "law": self.law.to_dict(),
                  "control": self.control.to_dict(), **self.criterion.to_dict(), "gravity": self.gravity,
                  "wall": {} if self.wall is None else self.wall.to_dict()}

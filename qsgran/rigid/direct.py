@@ -88,8 +88,7 @@ def solve_direct(problem, objective="min-norm", *, stiffness=None, functional=No
             return found
     P, q, A, b, cones, m_eq = assemble(red, weights, cvec, direction if extra else None)
     start = time.perf_counter()
-    solver = clarabel.DefaultSolver(P, q, A, b, cones, _settings(settings))
-    sol = solver.solve()
+    sol = _clarabel(P, q, A, b, cones, settings, objective)
     elapsed = time.perf_counter() - start
     _check_status(sol, red, m_eq, objective)
     x = np.asarray(sol.x)
@@ -167,6 +166,22 @@ def assemble(red, weights, cvec, direction):
     cones = [clarabel.ZeroConeT(A_eq.shape[0])]
     cones += [clarabel.SecondOrderConeT(cs)] * (n // cs) if problem.frictional else [clarabel.NonnegativeConeT(n)]
     return P, q, A, b, cones, A_eq.shape[0]
+
+
+def _clarabel(P, q, A, b, cones, settings, objective):
+    """Clarabel's solution; a stall (AlmostSolved short of :func:`_accurate`) is solved once more with
+    steps of at most 0.95 of the distance to the cone boundary (Clarabel's default 0.99).
+
+    Minimising one contact force whose minimum lies near the apex of its Coulomb cone
+    made Clarabel stall after about 10 iterations, with residuals of 1e-8; the
+    shorter steps converged in 12 (notebook 05, 2D, N = 60).
+    """
+    settings = settings or {}
+    sol = clarabel.DefaultSolver(P, q, A, b, cones, _settings(settings)).solve()
+    if str(sol.status) == "AlmostSolved" and not _accurate(sol, objective) and "max_step_fraction" not in settings:
+        shorter = _settings({**settings, "max_step_fraction": 0.95})
+        sol = clarabel.DefaultSolver(P, q, A, b, cones, shorter).solve()
+    return sol
 
 
 def _check_status(sol, red, m_eq, objective):
