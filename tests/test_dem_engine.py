@@ -180,3 +180,18 @@ def test_coupled_control_moves_the_diagonal_together():
     sim.run(3000)
     diagonal = np.diag(sim.a["H"])
     assert np.allclose(diagonal, diagonal[0], rtol=1e-13) and diagonal[0] < packing.cell.H[0, 0]
+
+
+def test_progress_lines_bound_the_time_left_by_the_budget(capsys):
+    import re
+    sim = Simulation(granular_gas(40, 2, 0.45, seed=0), fast_params(2).contact_law(), CellControl.isotropic(1.0, 2))
+    sim.run(400, check_every=200, progress=True)
+    line = capsys.readouterr().err.strip().splitlines()[0]
+    for field in ("step", "Phi", "P/P_target", "z", "I", "unbalanced", "time left <="):
+        assert field in line
+    left = float(re.search(r"time left <= (\d+) s", line).group(1))
+    # an enclosing budget a million steps further ends later than this run's own 400 steps
+    sim._printed = 0.0
+    sim.run(400, check_every=200, progress=sim.step + 10**6)
+    later = float(re.search(r"time left <= (\d+) s", capsys.readouterr().err).group(1))
+    assert later > left

@@ -335,8 +335,10 @@ class Simulation(Observers, Checkpoints):
             steps, once the packing is dense); raise if the budget runs out.
         checkpoint : path, optional
             File written every ``checkpoint_every`` steps and at the end.
-        progress : bool
-            Print a progress line on stderr at each check.
+        progress : bool or int
+            Print a progress line on stderr at each check; an int is the step
+            number where the budget of an enclosing run ends (the time left is
+            bounded by it instead of by ``steps``).
         attrs : dict, optional
             Root attributes written with the checkpoints.
 
@@ -371,7 +373,8 @@ class Simulation(Observers, Checkpoints):
                 res = self.residuals()
                 met = self.dense == 1.0 and res.met(self.criterion)
                 if progress:
-                    self._progress(res, start, steps, wall)
+                    end = start + steps if progress is True else int(progress)
+                    self._progress(res, start, end, wall)
                 if met and until_equilibrium:
                     break
         return self._report(start, wall, updates, met, until_equilibrium, checkpoint, attrs)
@@ -403,15 +406,16 @@ class Simulation(Observers, Checkpoints):
                 f"kinetic {res.kinetic:.2e} against {self.criterion}){where}; raise the step budget")
         return report
 
-    def _progress(self, res, start, steps, wall, every=5.0):
-        """One line on stderr, at most every ``every`` seconds."""
+    def _progress(self, res, start, end, wall, every=5.0):
+        """One line on stderr, at most every ``every`` seconds; the time left is bounded by the step budget
+        ending at step ``end``."""
         now = time.perf_counter()
         if now - getattr(self, "_printed", 0.0) < every:
             return
         self._printed = now
         done = self.step - start
         rate = done / max(time.perf_counter() - wall, 1e-9)
-        left = (steps - done) / rate if rate > 0 else float("inf")
+        left = (end - self.step) / rate if rate > 0 else float("inf")
         p = self.pressure
         inertia = float(np.max(np.abs(np.diag(self.a["edot"])))) / np.sqrt(self.control.pressure)
         print(f"step {self.step:9d}  Phi {self.solid_fraction:.4f}  P/P_target {p / self.control.pressure:9.6f}  "
