@@ -43,12 +43,12 @@ evaluation, ``body`` (N,3) body force, ``s_ref``, ``H_ref`` (last list build),
 its history ``wxprev`` (K,3) positions, ``wft``, ``wktp``, ``wroll``, ``wfn``,
 ``wft_total``; ``fire`` (6,) the FIRE state (on, dt, alpha, steps with P > 0,
 dt_max, dt_0); attributes ``step``, ``time``, ``dt``, ``dense``, ``d``, ``skin``,
-``pair_skin``, ``dt_fraction``, ``law``, ``control``, ``gravity``, ``wall`` and the thresholds
-``equilibrium.*``. Files written before the rolling, wall and FIRE arrays
-existed load with those arrays empty or zero, and files without ``pair_skin``
-with the default. The candidate list of the pairs is not saved: it is searched
+``pair_skin``, ``list_skin`` (the skin of the saved pair list), ``dt_fraction``,
+``law``, ``control``, ``gravity``, ``wall`` and the thresholds ``equilibrium.*``.
+Files written before the rolling, wall and FIRE arrays existed load with those
+arrays empty or zero, and files without ``pair_skin`` with the default. The candidate list of the pairs is not saved: it is searched
 again on resume, which leaves the trajectory unchanged (the evaluated pairs are
-all the candidates within ``pair_skin``, whichever search found them). The engine
+all the candidates within ``list_skin``, whichever search found them). The engine
 uses no random numbers after set-up.
 """
 from .control import CellControl

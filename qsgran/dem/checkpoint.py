@@ -37,7 +37,8 @@ class Checkpoints:
         attrs = {"step": self.step, "time": self.time, "dt": self.dt, "dt_nominal": self.dt_nominal,
                  "dt_growth": self.dt_growth, "dense": self.dense, "p_avg": self.p_avg,
                  "d": self.d,
-                 "skin": self.skin, "pair_skin": self.pair_skin, "dt_fraction": self.dt_fraction,
+                 "skin": self.skin, "pair_skin": self.pair_skin, "list_skin": self.list_skin,
+                 "dt_fraction": self.dt_fraction,
                  "n_contacts": self.n_contacts,
                  "kn_max": self.kn_max, "bulk_sum": self.bulk_sum, "law": self.law.to_dict(),
                  "control": self.control.to_dict(), **self.criterion.to_dict(), "gravity": self.gravity,
@@ -63,6 +64,7 @@ class Checkpoints:
         self._inertia = None
         self.d, self.law, self.skin, self.dt_fraction = int(at["d"]), law, float(at["skin"]), float(at["dt_fraction"])
         self.pair_skin, self._candidates = float(at.get("pair_skin", min(PAIR_SKIN, self.skin))), None
+        self.list_skin = float(at.get("list_skin", self.skin))  # the skin the saved pair list was built with
         self.control, self.criterion = CellControl.from_dict(at["control"]), criterion
         self.wall, self._gravity = Wall.from_dict(at.get("wall")), float(at.get("gravity", 0.0))
         self.a = {k: np.array(dem[k]) for k in STATE_ARRAYS if k in dem}

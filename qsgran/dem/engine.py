@@ -26,6 +26,8 @@ from .observe import Observers
 from .neighbours import PAIR_SKIN, build_pairs, carry_history, image_codes, moved_beyond, near_pairs, pair_constants
 from .walls import Wall, check_headroom, empty_wall_state, gravity_force, rebuild_wall_state
 
+LIST_STEPS = 50  # a pair list should last about this many steps (Simulation, pair_skin)
+
 
 
 def _pad(a, width=3):
@@ -48,8 +50,10 @@ class Simulation(Observers, Checkpoints):
     skin : float
         Verlet skin delta_s of the candidate list (default 0.15 mean diameters).
     pair_skin : float
-        Skin delta_p <= delta_s of the pairs evaluated at every step, taken from
-        the candidates (default :data:`PAIR_SKIN`; :mod:`qsgran.dem.neighbours`).
+        Smallest skin delta_p <= delta_s of the pairs evaluated at every step, taken
+        from the candidates (default :data:`PAIR_SKIN`; :mod:`qsgran.dem.neighbours`).
+        Each pair list uses max(delta_p, 2 v_max dt :data:`LIST_STEPS`), at most
+        delta_s, so that it lasts about that many steps when the grains move fast.
     dt_fraction : float
         dt = dt_fraction sqrt(m*_min / K_N) at the stiffest contact (default 0.1). The nominal
         step takes K_N at the force ``force_scale``; ``dt_growth`` (attribute, default 1) lets the
@@ -180,8 +184,9 @@ class Simulation(Observers, Checkpoints):
             check_headroom(a["s"], a["radii"], a["H"], self.skin, self.d)
         shift = np.floor(a["s"])
         a["s"] = a["s"] - shift  # wrapped: the image shifts refer to s in [0, 1)
+        self.list_skin = self._next_list_skin()
         pi, pj, image, branch = near_pairs(self._wrapped_candidates(shift), a["s"], a["H"], a["radii"],
-                                           self.pair_skin)
+                                           self.list_skin)
         n = len(a["radii"])
         m = len(pi)
         keys = ("rprev", "ft", "ktp", "roll", "fn", "ft_total")  # springs, and the forces of the last step
@@ -189,8 +194,14 @@ class Simulation(Observers, Checkpoints):
         if not fresh:
             new = carry_history(a["pi"] * n + a["pj"], pi * n + pj, [a[k] for k in keys], new)
         a.update(pi=pi, pj=pj, image=image, s_ref=a["s"].copy(), H_ref=a["H"].copy(), **dict(zip(keys, new)))
-        rebuild_wall_state(a, a["s"] @ a["H"].T, self.wall, self.d, self.pair_skin)
+        rebuild_wall_state(a, a["s"] @ a["H"].T, self.wall, self.d, self.list_skin)
         self._pair_data = None
+
+    def _next_list_skin(self):
+        """Skin of the next pair list: delta_p, or wider when the fastest grain, moving 2 v_max dt a step
+        closer to another, would exhaust it in fewer than :data:`LIST_STEPS` steps; at most delta_s."""
+        v_max = float(np.sqrt(np.max(np.sum(self.a["v"] ** 2, axis=1), initial=0.0)))
+        return min(self.skin, max(self.pair_skin, 2.0 * v_max * float(self.a["fire"][1]) * LIST_STEPS))
 
     def _wrapped_candidates(self, shift):
         """The candidate pairs (pi, pj, image), their images following the wrap s <- s - shift of the grains;
@@ -200,7 +211,7 @@ class Simulation(Observers, Checkpoints):
             c["image"] += shift[c["pj"]] - shift[c["pi"]]
             c["s_ref"] -= shift
             if not moved_beyond(a["s"], c["s_ref"], a["H"], c["H_ref"], a["radii"].max(), self.skin,
-                                self.skin - self.pair_skin):
+                                self.skin - self.list_skin):
                 return c["pi"], c["pj"], c["image"]
         pi, pj, image, _ = build_pairs(a["s"], a["H"], a["radii"], self.skin, self.d)
         self._candidates = {"pi": pi, "pj": pj, "image": image, "s_ref": a["s"].copy(), "H_ref": a["H"].copy()}
@@ -291,7 +302,7 @@ class Simulation(Observers, Checkpoints):
         pairs, walls, soa = self._kernel_data()
         done, elapsed, rebuild = advance(grains, pairs, walls, (a["H"], a["H_ref"], a["edot"], a["stress_sum"]),
                                          (stressed, target, rate, scalars), law_vector(self.law), a["body"], a["fire"],
-                                         nsteps, self.pair_skin, a["radii"].max(), self.d, out)
+                                         nsteps, self.list_skin, a["radii"].max(), self.d, out)
         if done:
             self._store(soa)
         self.step += done
