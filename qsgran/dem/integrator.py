@@ -91,22 +91,29 @@ def _kick_drift(grains, body, H, edot, dt):
         for b in range(3):
             H_new[a, b] = H[a, b] - dt * (edot[a, 0] * H[0, b] + edot[a, 1] * H[1, b] + edot[a, 2] * H[2, b])
     Hinv = _inverse3(H_new)
+    # the matrices as scalars, which the stores to the grain arrays below cannot alias
+    h00, h01, h02, h10, h11, h12, h20, h21, h22 = H_new[0, 0], H_new[0, 1], H_new[0, 2], H_new[1, 0], H_new[1, 1], \
+        H_new[1, 2], H_new[2, 0], H_new[2, 1], H_new[2, 2]
+    g00, g01, g02, g10, g11, g12, g20, g21, g22 = Hinv[0, 0], Hinv[0, 1], Hinv[0, 2], Hinv[1, 0], Hinv[1, 1], \
+        Hinv[1, 2], Hinv[2, 0], Hinv[2, 1], Hinv[2, 2]
     half_dt, worst = 0.5 * dt, 0.0
-    for i in range(s.shape[0]):
+    for i in range(s.shape[0]):  # scalar locals: each value is loaded and stored once
         km, ki = half_dt * inv_mass[i], half_dt * inv_moment[i]
-        for a in range(3):
-            v[i, a] += km * (force[i, a] + body[i, a])
-            w[i, a] += ki * torque[i, a]
-            rot[i, a] = dt * w[i, a]
-        for a in range(3):
-            s[i, a] += dt * (Hinv[a, 0] * v[i, 0] + Hinv[a, 1] * v[i, 1] + Hinv[a, 2] * v[i, 2])
-        disp2 = 0.0
-        for a in range(3):
-            x[i, a] = H_new[a, 0] * s[i, 0] + H_new[a, 1] * s[i, 1] + H_new[a, 2] * s[i, 2]
-            da = H_new[a, 0] * (s[i, 0] - s_ref[i, 0]) + H_new[a, 1] * (s[i, 1] - s_ref[i, 1]) \
-                + H_new[a, 2] * (s[i, 2] - s_ref[i, 2])
-            disp2 += da * da
-        worst = max(worst, disp2)
+        v0 = v[i, 0] + km * (force[i, 0] + body[i, 0])
+        v1 = v[i, 1] + km * (force[i, 1] + body[i, 1])
+        v2 = v[i, 2] + km * (force[i, 2] + body[i, 2])
+        w0, w1, w2 = w[i, 0] + ki * torque[i, 0], w[i, 1] + ki * torque[i, 1], w[i, 2] + ki * torque[i, 2]
+        v[i, 0], v[i, 1], v[i, 2], w[i, 0], w[i, 1], w[i, 2] = v0, v1, v2, w0, w1, w2
+        rot[i, 0], rot[i, 1], rot[i, 2] = dt * w0, dt * w1, dt * w2
+        s0 = s[i, 0] + dt * (g00 * v0 + g01 * v1 + g02 * v2)
+        s1 = s[i, 1] + dt * (g10 * v0 + g11 * v1 + g12 * v2)
+        s2 = s[i, 2] + dt * (g20 * v0 + g21 * v1 + g22 * v2)
+        s[i, 0], s[i, 1], s[i, 2] = s0, s1, s2
+        x[i, 0], x[i, 1], x[i, 2] = h00 * s0 + h01 * s1 + h02 * s2, h10 * s0 + h11 * s1 + h12 * s2, \
+            h20 * s0 + h21 * s1 + h22 * s2
+        q0, q1, q2 = s0 - s_ref[i, 0], s1 - s_ref[i, 1], s2 - s_ref[i, 2]
+        d0, d1, d2 = h00 * q0 + h01 * q1 + h02 * q2, h10 * q0 + h11 * q1 + h12 * q2, h20 * q0 + h21 * q1 + h22 * q2
+        worst = max(worst, d0 * d0 + d1 * d1 + d2 * d2)
     return H_new, np.sqrt(worst)
 
 

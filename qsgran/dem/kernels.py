@@ -130,19 +130,19 @@ def pair_geometry(x, H, table, radii, pi, pj, code, rot, rprev, work, rolling):
         d0, d1, d2 = r0 - rprev[0, c], r1 - rprev[1, c], r2 - rprev[2, c]
         rprev[0, c], rprev[1, c], rprev[2, c] = r0, r1, r2
         length = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
-        n0, n1, n2 = r0 / length, r1 / length, r2 / length
-        h = radii[i] + radii[j] - length
-        li, lj = radii[i] - 0.5 * h, radii[j] - 0.5 * h
-        w0 = li * rot[i, 0] + lj * rot[j, 0]
-        w1 = li * rot[i, 1] + lj * rot[j, 1]
-        w2 = li * rot[i, 2] + lj * rot[j, 2]
+        inv = 1.0 / length
+        n0, n1, n2 = r0 * inv, r1 * inv, r2 * inv
+        ri, rj = radii[i], radii[j]
+        a0, a1, a2, b0, b1, b2 = rot[i, 0], rot[i, 1], rot[i, 2], rot[j, 0], rot[j, 1], rot[j, 2]
+        h = ri + rj - length
+        li, lj = ri - 0.5 * h, rj - 0.5 * h
+        w0, w1, w2 = li * a0 + lj * b0, li * a1 + lj * b1, li * a2 + lj * b2
         normal[0, c], normal[1, c], normal[2, c] = n0, n1, n2
         disp[0, c], disp[1, c], disp[2, c] = -d0 + w1 * n2 - w2 * n1, -d1 + w2 * n0 - w0 * n2, -d2 + w0 * n1 - w1 * n0
         overlap[c], dist[c] = h, length
-        pivot[c] = 0.5 * ((rot[i, 0] + rot[j, 0]) * n0 + (rot[i, 1] + rot[j, 1]) * n1 + (rot[i, 2] + rot[j, 2]) * n2)
+        pivot[c] = 0.5 * ((a0 + b0) * n0 + (a1 + b1) * n1 + (a2 + b2) * n2)
         if rolling:
-            rel_rot[0, c], rel_rot[1, c], rel_rot[2, c] = rot[i, 0] - rot[j, 0], rot[i, 1] - rot[j, 1], \
-                rot[i, 2] - rot[j, 2]
+            rel_rot[0, c], rel_rot[1, c], rel_rot[2, c] = a0 - b0, a1 - b1, a2 - b2
 
 
 @njit(**FAST)
