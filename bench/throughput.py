@@ -3,14 +3,15 @@
 A gas of N monodisperse spheres (glass at 10 kPa, kappa ~ 39000) is compressed
 quickly (I <= 1e-3, frictionless) until the pressure reaches 0.9 P, then the
 friction is set to mu = 0.3 and ``--steps`` steps are timed under the isotropic
-stress control. The dense packing is cached in bench/work/. Prints one JSON object
-and writes bench/results/throughput.json.
+stress control, ``--repeat`` times in a row (the machine's speed drifts: the median and
+every repeat are reported). The dense packing is cached in bench/work/. Prints one JSON
+object and writes bench/results/throughput.json.
 
 With --prepare-a it instead times a whole preparation of state A (procedure A of
 qsgran.dem.procedures, glass at 10 kPa, from the gas to equilibrium, fresh seed) and
 writes bench/results/prepare_a.json (wall and CPU time, steps per stage, Phi, z*).
 
-Usage: python bench/throughput.py [--n 4000] [--steps 2000] [--seed 0] [--prepare-a]
+Usage: python bench/throughput.py [--n 4000] [--steps 2000] [--repeat 5] [--seed 0] [--prepare-a]
 """
 import argparse
 import os
@@ -54,10 +55,23 @@ def time_state_a(n, seed):
             "load_average_1min": os.getloadavg()[0], "target_wall_time": 600.0}
 
 
+def timed(sim, steps):
+    """One timed run of ``steps`` steps: wall and CPU time, steps and contact-updates per second."""
+    cpu = time.process_time()
+    run = sim.run(steps)
+    cpu = time.process_time() - cpu
+    t = run["wall_time"]
+    return {"steps": run["steps"], "wall_time": t, "steps_per_second": run["steps"] / t,
+            "contact_updates_per_second": run["contact_updates"] / t,
+            "pair_updates_per_second": run["pair_updates"] / t, "cpu_time": cpu,
+            "contact_updates_per_cpu_second": run["contact_updates"] / cpu}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--n", type=int, default=4000)
     parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--repeat", type=int, default=5, help="timed runs in a row (median reported)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--prepare-a", action="store_true", help="time a whole preparation of state A instead")
     args = parser.parse_args()
@@ -76,20 +90,16 @@ def main():
     build = time.perf_counter() - wall
     sim.law = sim.law.with_friction(0.3)
     sim.run(200)  # warm-up (compiled code is cached)
-    cpu = time.process_time()
-    run = sim.run(args.steps)
-    cpu = time.process_time() - cpu
-    t = run["wall_time"]
-    result = {"n": args.n, "steps": run["steps"], "wall_time": t, "steps_per_second": run["steps"] / t,
-              "contact_updates_per_second": run["contact_updates"] / t,
-              "pair_updates_per_second": run["pair_updates"] / t,
-              "listed_pairs": len(sim.a["pi"]), "contacts": sim.n_contacts, "phi": sim.solid_fraction,
+    repeats = [timed(sim, args.steps) for _ in range(args.repeat)]
+    middle = sorted(repeats, key=lambda r: r["contact_updates_per_second"])[len(repeats) // 2]
+    result = {"n": args.n, **middle, "repeats": repeats,
+              "evaluated_pairs": len(sim.a["pi"]), "contacts": sim.n_contacts, "phi": sim.solid_fraction,
               "z_geometric": 2 * sim.n_contacts / args.n, "pressure": sim.pressure, "law": sim.law.name,
               "mu": sim.law.mu, "kappa": round(float(sim.law.normal.e_tilde ** (2 / 3)), 1),
-              "cpu_time": cpu, "contact_updates_per_cpu_second": run["contact_updates"] / cpu,
               "packing_build_time": build, "threads": 1, "numba": numba.__version__, "numpy": np.__version__,
               "machine": platform.processor() or platform.machine(), "load_average_1min": os.getloadavg()[0],
-              "note": "one core; the machine is shared, so the load average at the end of the run is recorded"}
+              "note": "one core; the figures of the median repeat, then every repeat; the machine is shared, so "
+                      "the load average at the end of the run is recorded"}
     report.write(result, "throughput")
 
 
