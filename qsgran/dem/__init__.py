@@ -46,10 +46,12 @@ dt_max, dt_0); attributes ``step``, ``time``, ``dt``, ``dense``, ``d``, ``skin``
 ``pair_skin``, ``list_skin`` (the skin of the saved pair list), ``dt_fraction``,
 ``law``, ``control``, ``gravity``, ``wall`` and the thresholds ``equilibrium.*``.
 Files written before the rolling, wall and FIRE arrays existed load with those
-arrays empty or zero, and files without ``pair_skin`` with the default. The candidate list of the pairs is not saved: it is searched
-again on resume, which leaves the trajectory unchanged (the evaluated pairs are
-all the candidates within ``list_skin``, whichever search found them). The engine
-uses no random numbers after set-up.
+arrays empty or zero, and files without ``list_skin`` with the default
+``pair_skin`` and their pair list (all within the Verlet skin) rebuilt on load.
+The candidate list of the pairs is not saved: it is searched again on resume,
+which leaves the trajectory unchanged (the evaluated pairs are all the candidates
+within ``list_skin``, whichever search found them). The engine uses no random
+numbers after set-up.
 """
 from .control import CellControl
 from .engine import Simulation

@@ -73,4 +73,6 @@ class Checkpoints:
         _default_state(self.a, self.dt)
         self.dense, self.p_avg = float(at["dense"]), float(at["p_avg"])
         self.n_contacts, self.kn_max, self.bulk_sum = int(at["n_contacts"]), float(at["kn_max"]), float(at["bulk_sum"])
+        if "list_skin" not in at:  # written before the two-level lists: its pairs are all within the Verlet skin
+            self._rebuild()
         return self
