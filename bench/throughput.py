@@ -9,11 +9,13 @@ object and writes bench/results/throughput.json.
 
 With --prepare-a it instead times a whole preparation of state A (procedure A of
 qsgran.dem.procedures, glass at 10 kPa, from the gas to equilibrium, fresh seed) and
-writes bench/results/prepare_a.json (wall and CPU time, steps per stage, Phi, z*).
+records it in bench/results/prepare_a.json (wall and CPU time, steps per stage, Phi,
+z*), one run per seed (a later run of the same seed replaces the earlier one).
 
 Usage: python bench/throughput.py [--n 4000] [--steps 2000] [--repeat 5] [--seed 0] [--prepare-a]
 """
 import argparse
+import json
 import os
 import platform
 import sys
@@ -67,6 +69,19 @@ def timed(sim, steps):
             "contact_updates_per_cpu_second": run["contact_updates"] / cpu}
 
 
+def with_run(run, name):
+    """The runs of bench/results/<name>.json (a single-run file counts as one) with ``run`` in its seed's place."""
+    path = os.path.join(report.RESULTS, f"{name}.json")
+    runs = []
+    if os.path.exists(path):
+        with open(path) as handle:
+            old = json.load(handle)
+        runs = old.get("runs", [old])
+    runs = sorted([r for r in runs if (r["n"], r["seed"]) != (run["n"], run["seed"])] + [run],
+                  key=lambda r: (r["n"], r["seed"]))
+    return {"runs": runs, "target_wall_time": 600.0}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--n", type=int, default=4000)
@@ -77,7 +92,7 @@ def main():
     args = parser.parse_args()
     numba.set_num_threads(1)
     if args.prepare_a:
-        report.write(time_state_a(args.n, args.seed), "prepare_a")
+        report.write(with_run(time_state_a(args.n, args.seed), "prepare_a"), "prepare_a")
         return
     wall = time.perf_counter()
     cache = os.path.join(os.path.dirname(os.path.abspath(__file__)), "work", f"throughput_n{args.n}_seed{args.seed}.h5")
