@@ -233,22 +233,23 @@ def contact_step(x, H, radii, pairs, walls, rot, dt, p, force, torque, stress_su
 
 
 @njit(cache=True)
-def _relax_or_servo(grains, body, fire, cell, control, volume, bulk_sum, kn_max, dense, p_avg, dt, d):
+def _relax_or_servo(grains, body, fire, cell, control, volume, bulk_sum, kn_max, dense, p_avg, dt, d, masses):
     """Step 5: once FIRE is armed, the FIRE mixing (with the cell under a coupled control,
-    :func:`barostat_fire`); otherwise, and beside FIRE under other controls, the servo sets e_dot."""
-    v, force, mass, inv_mass = grains[1], grains[3], grains[6], grains[7]
+    :func:`barostat_fire`); otherwise, and beside FIRE under other controls, the servo sets e_dot.
+    ``masses`` = (total mass, smallest mass)."""
+    v, force, inv_mass = grains[1], grains[3], grains[7]
     edot, stress_sum = cell[2], cell[3]
     stressed, target, rate, scalars = control
     pressure, cap, cap_gas, pressure_gas, servo_periods, gas_time, coupled = scalars
     relaxing = fire[0] == 2.0
     if relaxing and coupled == 1.0:
         barostat_fire(v, force, body, inv_mass, fire, edot, stress_sum, volume, target, bulk_sum, kn_max,
-                      np.min(mass), dt, cap, d)
+                      masses[1], dt, cap, d)
         return
     if relaxing:
         fire_mix(v, force, body, inv_mass, fire, fire[5], np.zeros(3))
     jammed = dense == 1.0 and not (relaxing and p_avg < pressure_gas * pressure)
-    servo_rate(stress_sum, volume, bulk_sum, mass.sum(), d, stressed, target, rate, pressure,
+    servo_rate(stress_sum, volume, bulk_sum, masses[0], d, stressed, target, rate, pressure,
                cap if jammed else cap_gas, dense == 0.0, servo_periods, coupled == 1.0, edot)
 
 
@@ -285,6 +286,7 @@ def advance(grains, pairs, walls, cell, control, p, body, fire, nsteps, skin, rm
     H, H_ref, edot, stress_sum = cell
     pressure, pressure_gas, gas_time = control[3][0], control[3][3], control[3][5]
     dense, p_avg, elapsed = out[3], out[4], 0.0
+    masses = (mass.sum(), np.min(mass))
     H_ref_inv = _inverse3(H_ref)
     for step in range(nsteps):
         dt = fire[1]
@@ -299,7 +301,7 @@ def advance(grains, pairs, walls, cell, control, p, body, fire, nsteps, skin, rm
             dense = 1.0
         if fire[0] == 1.0 and dense == 1.0 and p_avg >= FIRE_ARM * pressure:
             fire[0] = 2.0  # armed: the compression has reached the target pressure
-        _relax_or_servo(grains, body, fire, cell, control, volume, bulk_sum, kn_max, dense, p_avg, dt, d)
+        _relax_or_servo(grains, body, fire, cell, control, volume, bulk_sum, kn_max, dense, p_avg, dt, d, masses)
         out[0], out[1], out[2], out[3], out[4] = nc, kn_max, bulk_sum, dense, p_avg
         strain = _strain_norm(H, H_ref_inv)
         if 2.0 * worst + strain * (2.0 * rmax + skin) > skin:
