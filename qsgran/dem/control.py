@@ -150,6 +150,26 @@ class CellControl:
         rate[axis, axis] = float(axial_rate)
         return cls(stressed, pressure * stressed, rate, pressure=pressure, **kwargs)
 
+    @classmethod
+    def triaxial(cls, pressure, axial_rate, d, axis=-1, components="all", **kwargs):
+        """Triaxial test: lateral stresses P, the axial strain rate imposed, and the shear stresses controlled to 0
+        ("all") or the shear strain rates imposed to 0 ("diagonal")."""
+        d = dimension(d)
+        pressure = positive(pressure, "pressure (P)")
+        if components not in COMPONENTS:
+            raise InputError(f"components: expected one of {COMPONENTS}, got {components!r}")
+        stressed = np.ones((d, d), bool) if components == "all" else np.eye(d, dtype=bool)
+        stressed[axis, axis] = False
+        rate = np.zeros((d, d))
+        rate[axis, axis] = float(axial_rate)
+        return cls(stressed, pressure * (np.eye(d) * stressed), rate, pressure=pressure, **kwargs)
+
+    @classmethod
+    def strained(cls, rate, pressure, **kwargs):
+        """Every strain rate imposed (``rate``, (d, d)); ``pressure`` is the reference P of the inertia cap."""
+        rate = np.asarray(rate, dtype=float)
+        return cls(np.zeros(rate.shape, bool), np.zeros(rate.shape), rate, pressure=pressure, **kwargs)
+
     def caps(self):
         """Strain-rate caps (quasistatic, gas) in reduced units (a = 1, m = 1)."""
         scale = np.sqrt(self.pressure)

@@ -12,6 +12,10 @@ Layout
 - ``/dem/*`` the DEM state needed to resume (owned by :mod:`qsgran.dem`), with its
   own attributes.
 
+A state stored inside a group of a file (the records of ``qsgran load``,
+:mod:`qsgran.io.curve`) loads by the selector ``FILE:GROUP``, e.g.
+``out.h5:records/3``, wherever a file name is read (:func:`load`).
+
 A file with only ``/cell/H``, ``/packing/x``, ``/packing/radii`` and the schema
 attribute loads; contacts are then found from the geometry. Writes go to a
 temporary file in the same folder, then replace the target atomically, so a crash
@@ -130,12 +134,25 @@ def _write(f, packing, contacts, forces, dem, attrs, version):
                 group.create_dataset(key, data=np.asarray(value))
 
 
+def split_selector(path):
+    """(file, group) of ``FILE:GROUP`` (e.g. ``out.h5:records/3``); (path, None) for a plain file name.
+
+    A name that exists as a file is never split (a colon may belong to it).
+    """
+    path = os.fspath(path)
+    if os.path.exists(path) or ":" not in path:
+        return path, None
+    file, group = path.rsplit(":", 1)
+    return file, group.strip("/") or None
+
+
 def load(path, check_units=True):
-    """Read a qsgran file.
+    """Read a qsgran file, or the state stored in one of its groups (``FILE:GROUP``).
 
     Parameters
     ----------
     path : str or os.PathLike
+        A file name, or ``FILE:GROUP`` (:func:`split_selector`).
     check_units : bool
         Refuse a file whose lengths are not in reduced units
         (:func:`qsgran.io.units.check_reduced`); ``qsgran convert`` turns this off
@@ -149,17 +166,30 @@ def load(path, check_units=True):
     InputError
         If ``check_units`` and the lengths are not in reduced units.
     """
-    path = os.fspath(path)
+    path, group = split_selector(path)
     if not os.path.exists(path):
         raise FileFormatError(f"{path}: no such file")
     try:
         with h5py.File(path, "r") as f:
-            record = _read(f, path, check_units)
+            record = _read(_group(f, group, path), path if group is None else f"{path}:{group}", check_units)
     except OSError as exc:
         raise FileFormatError(f"{path}: not a readable HDF5 file (truncated or corrupt?): {exc}") from None
     except KeyError as exc:
         raise FileFormatError(f"{path}: missing dataset or group ({exc}); not a complete qsgran file") from None
     return record
+
+
+def _group(f, group, path):
+    """The group ``group`` of the open file (the file itself for None), or a FileFormatError naming what exists."""
+    if group is None:
+        return f
+    item = f.get(group)
+    if not isinstance(item, h5py.Group) or "packing" not in item:
+        parent = group.rsplit("/", 1)[0] if "/" in group else ""
+        there = sorted(f[parent]) if parent in f and isinstance(f[parent], h5py.Group) else sorted(f)
+        raise FileFormatError(f"{path}: no stored state in group {group!r} (there: {', '.join(there) or 'nothing'}); "
+                              f"select one as {path}:GROUP")
+    return item
 
 
 def _read(f, path, check_units):

@@ -62,3 +62,35 @@ def plot_gap_coordination(zh, path):
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     return path
+
+
+def _curve_figure(x, ys, xlabel, ylabels, path, log_x=False):
+    """One panel per y series against x (a loading curve), written to ``path``."""
+    fig = Figure(figsize=(4.5, 2.6 * len(ys)))
+    for k, (y, label) in enumerate(zip(ys, ylabels)):
+        ax = fig.add_subplot(len(ys), 1, k + 1)
+        (ax.semilogx if log_x else ax.plot)(x, y, "o-", ms=3)
+        ax.set_ylabel(label)
+    ax.set_xlabel(xlabel)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    return path
+
+
+def plot_load_curve(curve, kind, folder):
+    """The figures of a loading path (``qsgran load --plots``); returns the paths written.
+
+    triaxial, stepwise: q/p and eps_v against eps_a (q_p_eps.png); oedometric: K0 against sigma_a
+    (k0.png); cycle: Phi and z* against p, log scale (cycle.png).
+    """
+    import os
+
+    c = {k: np.asarray(v) for k, v in curve.items()}
+    if kind in ("triaxial", "stepwise"):
+        return [_curve_figure(c["eps_a"], [c["q_over_p"], c["eps_v"]], r"$\varepsilon_a$",
+                              [r"$q/p$", r"$\varepsilon_v$"], os.path.join(folder, "q_p_eps.png"))]
+    if kind == "oedometric":
+        return [_curve_figure(c["sigma_a"], [c["k0"]], r"$\sigma_a$", [r"$K_0 = \sigma_l / \sigma_a$"],
+                              os.path.join(folder, "k0.png"))]
+    return [_curve_figure(c["p"], [c["phi"], c["z_star"]], r"$p$", [r"$\Phi$", r"$z^*$"],
+                          os.path.join(folder, "cycle.png"), log_x=True)]
