@@ -56,7 +56,7 @@ def add_arguments(parser):
     parser.add_argument("--steps", type=COUNT, default=20_000_000, help="step budget of each leg of the path")
     parser.add_argument("--checkpoint-every", type=COUNT, default=100_000,
                         help="steps between checkpoints (the output is also written at each leg's end)")
-    parser.add_argument("--resume", help="checkpoint to resume from (OUT.h5 of an interrupted run of the same path)")
+    parser.add_argument("--resume", help="checkpoint to resume from (OUT.h5 of an interrupted run of the same path; default: start from FILE)")
     parser.add_argument("--overwrite", action="store_true",
                         help="replace an existing output file, once the run has its result")
     parser.add_argument("--plots", metavar="DIR", help="write PNG plots of the curve into DIR (default: no plots)")

@@ -28,7 +28,7 @@ from ...io.curve import StoredState, read_curve, write_load_file
 from ...io.resume import check_resume
 from ...dem.engine import Simulation
 from .measure import SCALARS, TENSORS, hencky_strain, record_row
-from .paths import EquilibriumLeg, path_from_dict
+from .paths import EquilibriumLeg
 
 CHUNK = 1000  # strain legs end their runs at multiples of this step number
 CHECK = 200  # equilibrium legs test the criterion at multiples of this step number
@@ -293,7 +293,3 @@ def run_path(path, sim=None, source=None, steps=20_000_000, output=None, checkpo
         run = PathRun(sim, path, steps, attrs=attrs, **options)
     return run, run.run()
 
-
-def path_of(attrs):
-    """The path recorded in a load file's attributes."""
-    return path_from_dict(attrs["load.path"])
