@@ -29,20 +29,23 @@ def curve(path, name, **kwargs):
 
 @pytest.fixture(scope="module")
 def biaxial_a2():
-    return curve(Triaxial(strain=0.02, inertia=1e-3, spacing=2e-3), "A2")
+    return curve(Triaxial(strain=0.02, inertia=3e-4, spacing=2e-3), "A2")
 
 
-def test_triaxial_holds_the_lateral_and_shear_stresses(biaxial_a2):
-    c = biaxial_a2
+@pytest.mark.parametrize("name, inertia, strain", [("A2", 3e-4, 0.02), ("A3", 5e-4, 0.01)])
+def test_triaxial_holds_the_lateral_and_shear_stresses(biaxial_a2, name, inertia, strain):
+    c = biaxial_a2 if name == "A2" else curve(Triaxial(strain=strain, inertia=inertia, spacing=2e-3), name)
     sigma = c["sigma"][1:]
-    # the proportional servo alone lags by 0.075 P here (measured, n_c = 0.25, I = 1e-3); with the integral
-    # action of the driver the largest mismatch measured is 0.024 P (first record, while it builds up):
-    # 0.05 P separates the two
-    assert np.all(np.abs(sigma[:, 0, 0] - 1.0) < 0.05)
-    assert np.all(np.abs(sigma[:, 0, 1]) < 0.05)
+    d = sigma.shape[1]
+    # the proportional servo alone lags by ~0.1 P here (0.3 P measured at I = 1e-3 in 2D, n_c = 1); with the
+    # driver's integral action the largest mismatch measured is 0.023 P (2D) and 0.008 P (3D): 0.05 P
+    # separates the two
+    lateral = sigma[:, np.arange(d - 1), np.arange(d - 1)]
+    assert np.all(np.abs(lateral - 1.0) < 0.05)
+    assert np.all(np.abs(sigma[:, ~np.eye(d, dtype=bool)]) < 0.05)
     # records one spacing apart, the last at the target: a record is taken at the first step past its strain,
-    # so within one step's strain I sqrt(P) dt = 1.9e-6
-    assert c["eps_a"][-1] == pytest.approx(0.02, abs=2e-6)
+    # so within one step's strain I sqrt(P) dt < 2e-6
+    assert c["eps_a"][-1] == pytest.approx(strain, abs=2e-6)
     assert np.allclose(np.diff(c["eps_a"])[:-1], 2e-3, atol=2e-6)
     assert not np.any(c["equilibrium"][1:])  # a sheared state is not claimed to be in equilibrium
 

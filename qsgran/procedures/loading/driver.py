@@ -156,7 +156,7 @@ class PathRun:
         :data:`INTEGRAL_GAIN` times the mismatch sigma_target - sigma, every :data:`CHUNK` steps.
 
         A proportional servo following a steady strain rate e_dot lags by sigma_lag = e_dot P / g
-        (:mod:`qsgran.dem.control`: about 0.1 P at I = 5e-4, N = 64-100, n_c = 0.25); the reference offset
+        (:mod:`qsgran.dem.control`: 0.3 P measured on 100 disks at I = 1e-3, n_c = 1); the reference offset
         removes that steady lag. Components whose strain rate is at the cap are left out (the integrator would
         wind up while the servo saturates, e.g. when a small sample at its peak deviator flows in a shear
         mode). The offset is stored with the control (the checkpoint resumes it).

@@ -36,7 +36,7 @@ from ...checks import positive
 from ...dem.control import CellControl
 from ...errors import InputError
 
-SERVO_PERIODS = 0.25  # n_c of the triaxial servo (isotropic default 4): its lag is proportional to n_c; below ~0.1 it oscillates
+SERVO_PERIODS = 1.0  # n_c of the triaxial servo (isotropic default 4); 0.25 chatters between the caps in 3D (measured)
 SERVO_CAP = 10.0  # bound on the servoed strain rates of the triaxial, in units of the axial rate
 CYCLE_LEVELS = (2.0, 5.0, 10.0, 20.0, 50.0, 100.0)  # 10 kPa -> 1 MPa from a state prepared at 10 kPa
 
@@ -108,9 +108,8 @@ class Triaxial(_Path):
     grows as the rate it must follow times its relaxation time: ``servo_periods`` (n_c) sets that time
     and ``servo_cap`` the bound of their strain rates in units of the axial one (a dilatant packing's
     lateral strain rate exceeds the axial rate, so it must be > 1). ``components`` "all" (default) also
-    controls the shear stresses to 0; "diagonal" imposes zero shear strain rates (an orthorhombic cell):
-    at its peak deviator a small fully controlled sample may flow in a shear mode of the cell, bursts at
-    the servo's cap during which the controlled stresses leave their targets (measured at N = 64, 3D).
+    controls the shear stresses to 0; "diagonal" imposes zero shear strain rates (an orthorhombic cell).
+    The driver adds an integral action on the servo's reference (:mod:`qsgran.procedures.loading.driver`).
     """
 
     strain: float = 0.05
