@@ -58,7 +58,7 @@ def main():
     c = run.curve
     lateral, shear = mismatch(c, run.axis, run.pressure)
     n = io.load(state).packing.n
-    report.write({"state": state, "n": n, "d": run.sim.d, "strain": args.strain, "inertia": args.inertia,
+    report.write({"state": os.path.basename(state), "n": n, "d": run.sim.d, "strain": args.strain, "inertia": args.inertia,
                   "spacing": args.spacing, "resumed": resume is not None, "steps": totals["steps"],
                   "wall_time": wall, "cpu_time": cpu, "contact_updates": totals["contact_updates"],
                   "contact_updates_per_second": totals["contact_updates"] / wall if wall > 0 else np.nan,

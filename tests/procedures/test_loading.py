@@ -11,6 +11,7 @@ import pytest
 
 from qsgran import io
 from qsgran.errors import InputError
+from qsgran.io.curve import read_curve
 from qsgran.moduli import elastic_tensor
 from qsgran.procedures.loading import IsotropicCycle, Oedometric, Stepwise, Triaxial, path_from_dict, run_path
 
@@ -107,10 +108,13 @@ def test_resumed_load_gives_the_same_curve(tmp_path, path, until):
     part = tmp_path / "part.h5"
     run, totals = run_path(path, source=state("A2"), output=str(part), until=until)
     assert not totals["finished"] and len(run.curve["step"]) == until
-    run, totals = run_path(path, output=str(part), resume=str(part))
+    other = tmp_path / "other.h5"  # resumed into another file: the checkpoint's stored records come along
+    run, totals = run_path(path, output=str(other), resume=str(part))
     assert totals["finished"]
     for key in ("step", "eps_a", "eps_v", "q_over_p", "phi"):
         assert np.array_equal(np.asarray(run.curve[key]), whole[key]), key
+    assert read_curve(other)[1] == read_curve(tmp_path / "whole.h5")[1] == list(range(len(whole["step"])))
+    assert np.array_equal(io.load(f"{other}:records/1").packing.x, io.load(f"{tmp_path / 'whole.h5'}:records/1").packing.x)
 
 
 def test_bad_paths_are_refused():

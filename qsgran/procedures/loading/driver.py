@@ -27,7 +27,7 @@ from ...errors import ConvergenceError, InputError
 from ...io.curve import StoredState, read_curve, write_load_file
 from ...io.resume import check_resume
 from ...dem.engine import Simulation
-from .measure import SCALARS, TENSORS, hencky_strain, record_row
+from .measure import SCALARS, TENSORS, hencky_strain, record_row, stress_mismatch
 from .paths import EquilibriumLeg
 
 CHUNK = 1000  # strain legs end their runs at multiples of this step number
@@ -48,7 +48,7 @@ class PathRun:
         self.sim, self.path, self.steps, self.output = sim, path, int(steps), output
         self.checkpoint_every, self.progress, self.states_every = checkpoint_every, progress, int(states_every)
         self.pressure = float(sim.control.pressure if pressure is None else pressure)
-        self.until = until
+        self.until, self.previous = until, None
         self.legs = path.legs(self.pressure, sim.d)
         self.axis = int(getattr(path, "axis", -1)) % sim.d
         self.attrs = dict(attrs or {})
@@ -72,11 +72,14 @@ class PathRun:
             return
         curve = {k: np.asarray(v, dtype=bool if k in ("equilibrium", "stored") else float)
                  for k, v in self.curve.items()}
-        write_load_file(self.output, self.sim, self.run_attrs(), curve, self.pending, previous=self.output)
-        self.pending, self.last_save = {}, self.sim.step
+        write_load_file(self.output, self.sim, self.run_attrs(), curve, self.pending,
+                        previous=self.previous or self.output)
+        self.pending, self.last_save, self.previous = {}, self.sim.step, None
 
-    def resume_from(self, attrs, curve):
-        """Take over the progress recorded in a checkpoint (root attributes and curve)."""
+    def resume_from(self, attrs, curve, path):
+        """Take over the progress recorded in the checkpoint ``path`` (root attributes and curve; its stored
+        records are copied into the output at the first save)."""
+        self.previous = path
         self.H0 = np.asarray(attrs["load.H0"], dtype=float)
         self.leg, self.started = int(attrs["load.leg"]), bool(attrs["load.started"])
         self.target, self.leg_step = float(attrs["load.target"]), int(attrs["load.leg_step"])
@@ -86,7 +89,7 @@ class PathRun:
     # ------------------------------------------------------------ records
     def record(self, equilibrium, moduli=False):
         """Append a row to the curve; keep the state if it is a chosen record."""
-        row = record_row(self.sim, self.H0, self.axis, equilibrium, moduli=moduli)
+        row = record_row(self.sim, self.H0, self.axis, equilibrium, self.reference(), moduli=moduli)
         k = len(self.curve["step"])
         row["stored"] = k % self.states_every == 0
         for key in SCALARS + TENSORS:
@@ -94,6 +97,10 @@ class PathRun:
         if row["stored"]:
             self.pending[k] = StoredState(self.sim, {"load.record": k})
         return row
+
+    def reference(self):
+        """The control whose targets the path imposes (the servo's own reference carries the integral offset)."""
+        return self.legs[self.leg].control if self.started else self.sim.control
 
     def store_last(self):
         """Make sure the last record's state is stored (it is the state the path ends in)."""
@@ -215,11 +222,12 @@ class PathRun:
         self.printed = now
         sim, res = self.sim, self.sim.residuals()
         sigma = sim.stress
+        mismatch = stress_mismatch(sigma, self.reference())
         p = float(np.trace(sigma)) / sim.d
         q = sigma[self.axis, self.axis] - (np.trace(sigma) - sigma[self.axis, self.axis]) / (sim.d - 1)
         print(f"load {self.path.kind}: leg {self.leg + 1}/{len(self.legs)}  record {len(self.curve['step'])}  "
               f"step {sim.step:9d}  eps_a {self.eps_a():.3e}  p/P {p / self.pressure:.4f}  q/p {q / p:.4f}  "
-              f"Phi {sim.solid_fraction:.4f}  unbalanced {res.force:.1e}  stress mismatch {res.stress:.1e}",
+              f"Phi {sim.solid_fraction:.4f}  unbalanced {res.force:.1e}  stress mismatch {mismatch:.1e}",
               file=sys.stderr, flush=True)
 
 
@@ -282,9 +290,10 @@ def run_path(path, sim=None, source=None, steps=20_000_000, output=None, checkpo
         if "load.leg" not in record.attrs:
             raise InputError(f"--resume: {resume} is not a checkpoint of `qsgran load` (no load.* attributes)")
         check_resume(resume, record.attrs, requested)
-        run = PathRun(start_simulation(record, resume), path, steps, attrs=source_attrs(record.attrs),
+        attrs = {**source_attrs(record.attrs), **{k: record.attrs[k] for k in ("load.source",) if k in record.attrs}}
+        run = PathRun(start_simulation(record, resume), path, steps, attrs=attrs,
                       pressure=float(record.attrs["load.pressure"]), **options)
-        run.resume_from(record.attrs, read_curve(resume)[0])
+        run.resume_from(record.attrs, read_curve(resume)[0], resume)
     else:
         attrs = {}
         if sim is None:

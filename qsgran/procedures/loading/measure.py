@@ -71,15 +71,27 @@ def moduli_row(sim):
     return {"bulk": m.bulk, "shear": m.shear}
 
 
-def record_row(sim, H0, axis, equilibrium, moduli=False):
-    """One record of the curve: the scalars of :data:`SCALARS` and the tensors eps, sigma."""
+def stress_mismatch(sigma, control):
+    """max |sigma_ab - sigma_ext,ab| / P over the components ``control`` stresses (0 if none)."""
+    if not np.any(control.stressed):
+        return 0.0
+    sym = 0.5 * (sigma + sigma.T)
+    return float(np.max(np.abs(sym - control.target)[control.stressed])) / control.pressure
+
+
+def record_row(sim, H0, axis, equilibrium, control, moduli=False):
+    """One record of the curve: the scalars of :data:`SCALARS` and the tensors eps, sigma.
+
+    ``residual_stress`` is :func:`stress_mismatch` against ``control``, the path's own targets.
+    """
     d = sim.d
     eps = hencky_strain(sim.packing.cell.H, H0)
     sigma = sim.stress
     res = sim.residuals()
     row = {"eps_a": float(eps[axis, axis]), "eps_v": float(np.trace(eps)), **stress_invariants(sigma, axis),
            **network_row(sim, axis), "step": sim.step, "time": sim.time, "equilibrium": bool(equilibrium),
-           "residual_force": res.force, "residual_stress": res.stress, "bulk": np.nan, "shear": np.nan,
+           "residual_force": res.force, "residual_stress": stress_mismatch(sigma, control), "bulk": np.nan,
+           "shear": np.nan,
            "stored": False, "eps": eps, "sigma": sigma.reshape(d, d)}
     if moduli:
         row.update(moduli_row(sim))
