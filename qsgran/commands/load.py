@@ -128,7 +128,7 @@ def format_text(result):
     lines = [f"{result['file']}: {result['path']['kind']} from {result['source']}, d = {result['d']}, "
              f"N = {result['n_grains']}, {result['records']} records ({len(result['stored'])} states stored: "
              f"{result['file']}:records/K), {result['steps']} steps in {result['wall_time']:.1f} s",
-             "  record   eps_a      eps_v      q/p      p/P      K0      Phi     z*    equilibrium"]
+             "  record   eps_a      eps_v      q/p      p        K0      Phi     z*    equilibrium"]
     for k in range(len(c["eps_a"])):
         lines.append(f"  {k:6d}  {c['eps_a'][k]:9.2e}  {c['eps_v'][k]:+9.2e}  {c['q_over_p'][k]:7.4f}  "
                      f"{c['p'][k]:7.4f}  {c['k0'][k]:6.3f}  {c['phi'][k]:.4f}  {c['z_star'][k]:5.3f}  "
