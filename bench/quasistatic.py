@@ -1,0 +1,236 @@
+"""Quasistatic deformation of states A, C, D (issue 15): the network solver against the DEM's I -> 0 limit.
+
+Studies (--study; each writes bench/results/quasistatic_<study>.json and a figure in
+bench/figures/), on DEM states made by bench/assembling.py (N = 4000, glass at
+10 kPa, mu = 0.3, full stress control; --state-n, --seed choose the files):
+
+- elastic: stress steps Stepwise(dq = +-x, one increment, to equilibrium with a tight
+  criterion) for x = Delta q / P in --dqs, on A and D, with the real friction
+  (mu = 0.3) and with friction raised to 1e9 so that no contact slides (the network
+  solver's hypothesis; tests/moduli/test_moduli_dem.py). The DEM's strain increment
+  de = (eps(+x) - eps(-x)) / 2 (central: the second order cancels) against the network
+  solver's de = T^-1 d sigma, T the Cauchy-stress tangent (qsgran.moduli.response for
+  each unit strain plus the prestress terms, tests/procedures/test_loading_response.py)
+  and d sigma the DEM's measured (sigma(+x) - sigma(-x)) / 2: the relative difference
+  |de_dem - de_net| / |de_net| against x.
+- inertia: Triaxial paths of A at I = 1e-4, 3e-5, 1e-5 to eps_a = 1e-3 (records every
+  5e-5); the initial slope dq / d eps_a (least squares over a first path to
+  eps_a = --slope-strain, 40 records) against the network's axial modulus E = 1 / S_aa, S = T^-1 (lateral and shear
+  stresses held, as on the path).
+- moderate: Triaxial paths of A, C, D at --inertia (default 1e-5) to eps_a = 5 %:
+  q/p, eps_v, z* against eps_a, the peak q/p.
+- oedometric: Oedometric paths of A and D, the axial stress from P to 10 P and back:
+  K0 = sigma_l / sigma_a along both branches.
+- cycle: IsotropicCycle of A and D (levels 10^(k/2) P up to 1000 P, then back to P:
+  10 kPa - 10 MPa - 10 kPa): Phi, z*, x0, B, G at each level, up and down.
+
+Every path runs with qsgran.procedures.loading.run_path, checkpointed in
+bench/work/qs_<study>_<state>_<variant>.h5 and resumed from there when interrupted.
+
+Usage: python bench/quasistatic.py --study {elastic,inertia,moderate,oedometric,cycle} [--states A D] [...]
+"""
+import argparse
+import os
+
+import numpy as np
+
+from qsgran import io
+from qsgran.dem import CellControl, Criterion
+from qsgran.moduli import response
+from qsgran.network import VOIGT
+from qsgran.procedures.loading import IsotropicCycle, Oedometric, Stepwise, Triaxial, run_path
+from qsgran.procedures.loading.driver import start_simulation
+import report  # bench/report.py, beside this script
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+WORK, FIGURES = os.path.join(HERE, "work"), os.path.join(HERE, "figures")
+# residual forces 1e-7 <F_N>, stress 1e-7 P: the measured d sigma is known to 1e-4 of the smallest dq = 1e-3 P
+TIGHT = Criterion(force=1e-7, torque=1e-7, stress=1e-7, kinetic=1e-16)
+DQS = (1e-1, 3e-2, 1e-2, 3e-3, 1e-3)
+INERTIAS = (1e-4, 3e-5, 1e-5)
+HALF_DECADES = tuple(10 ** (k / 2) for k in range(1, 7))  # 3.16 P ... 1000 P
+
+
+def voigt(t, engineering=False):
+    """The Voigt vector of a symmetric tensor (engineering shears when asked)."""
+    return np.array([(2.0 if engineering and a != b else 1.0) * 0.5 * (t[a, b] + t[b, a]) for a, b in VOIGT[len(t)]])
+
+
+def strain_matrix(v, d):
+    """The strain tensor of a Voigt vector with engineering shears."""
+    e = np.zeros((d, d))
+    for k, (a, b) in enumerate(VOIGT[d]):
+        e[a, b] = e[b, a] = v[k] * (1.0 if a == b else 0.5)
+    return e
+
+
+def cauchy_tangent(sim):
+    """T: the Cauchy (Love-Weber) stress increment per unit Voigt strain, from the network solver.
+
+    d sigma = sym(C de) + (1/V) sum_c f_c (x) dr_c + sigma tr(de) (qsgran.moduli docstring), with the
+    contact displacements dr_c of the relaxed response to each unit strain.
+    """
+    p = sim.packing
+    contacts, forces = sim.contacts_and_forces()
+    d, V = p.d, p.cell.volume
+    sigma0 = np.einsum("ca,cb->ab", forces.vectors(contacts), contacts.branch) / V
+    nv = len(VOIGT[d])
+    T = np.zeros((nv, nv))
+    for k in range(nv):
+        de = np.eye(nv)[k]
+        e = strain_matrix(de, d)
+        r = response(p, contacts, sim.law, forces=forces, strain=de, frictional=True)
+        dr = -contacts.branch @ e.T + r.u[contacts.ij[:, 1]] - r.u[contacts.ij[:, 0]]
+        T[:, k] = r.stress + voigt(np.einsum("ca,cb->ab", forces.vectors(contacts), dr) / V + sigma0 * np.trace(e))
+    return T
+
+
+def state_file(args, state):
+    path = os.path.join(WORK, f"{state}_n{args.state_n}_seed{args.seed}.h5")
+    if not os.path.exists(path):
+        raise SystemExit(f"quasistatic: {path} is missing; prepare it with bench/assembling.py")
+    return path
+
+
+def run(path, source, tag, args, **kwargs):
+    """run_path on ``source`` with its checkpoint bench/work/qs_<tag>.h5, resumed if present."""
+    output = os.path.join(WORK, f"qs_{tag}.h5")
+    resume = output if os.path.exists(output) else None
+    return run_path(path, source=source, output=output, resume=resume, progress=not args.quiet,
+                    checkpoint_every=100_000, **kwargs)
+
+
+def tight_base(source, mu, tag):
+    """The state re-equilibrated at sigma = P I with the tight criterion (and friction ``mu``), saved once."""
+    out = os.path.join(WORK, f"qs_base_{tag}.h5")
+    if os.path.exists(out):
+        return out
+    sim = start_simulation(io.load(source), source)
+    sim.law = sim.law.with_friction(mu)
+    sim.criterion = TIGHT
+    sim.control = CellControl.isotropic(1.0, sim.d, components="all", inertia=1e-4)
+    if not sim.run(5_000_000, until_equilibrium=True)["equilibrium"]:
+        raise SystemExit(f"quasistatic: {tag} did not reach the tight criterion")
+    sim.save(out)
+    return out
+
+
+def elastic(args):
+    """The elastic-range table: DEM strain steps against the network solver's T^-1 d sigma (module docstring)."""
+    rows = []
+    for state in args.states:
+        for mu in (0.3, 1e9):
+            tag = f"{state}_mu{mu:g}"
+            base = tight_base(state_file(args, state), mu, tag)
+            T = cauchy_tangent(start_simulation(io.load(base), base))
+            for x in args.dqs:
+                ends = []
+                for sign in (1, -1):
+                    path = Stepwise(dq=sign * x, increments=1, inertia=1e-4)
+                    out, totals = run(path, base, f"elastic_{tag}_dq{sign * x:g}", args, steps=5_000_000)
+                    ends.append((np.asarray(out.curve["eps"][-1]), np.asarray(out.curve["sigma"][-1]),
+                                 bool(out.curve["equilibrium"][-1])))
+                (eps_p, sig_p, eq_p), (eps_m, sig_m, eq_m) = ends
+                de_dem = voigt(0.5 * (eps_p - eps_m), engineering=True)
+                dsigma = voigt(0.5 * (sig_p - sig_m))
+                de_net = np.linalg.solve(T, dsigma)
+                rows.append({"state": state, "mu": mu, "dq_over_p": x, "equilibrium": eq_p and eq_m,
+                             "difference": float(np.linalg.norm(de_dem - de_net) / np.linalg.norm(de_net)),
+                             "de_dem": de_dem.tolist(), "de_net": de_net.tolist()})
+                print(rows[-1], flush=True)
+    return {"rows": rows}
+
+
+def initial_slope(curve, strain):
+    """dq / d eps_a by least squares over the records with eps_a <= strain (through the first record)."""
+    eps, q = np.asarray(curve["eps_a"]), np.asarray(curve["q"])
+    keep = eps <= strain + 1e-15
+    return float(np.polyfit(eps[keep] - eps[0], q[keep] - q[0], 1)[0])
+
+
+def inertia(args):
+    """Initial triaxial slopes of A at decreasing I against the network's E = 1 / S_aa.
+
+    Two paths per I from the same state: the start, to eps_a = --slope-strain with 40 records, whose
+    least-squares slope is the initial modulus (the elastic range of q is of order 1e-3 P, eps_a ~ 1e-7
+    at E ~ 1e4 P), and the curve to eps_a = 1e-3.
+    """
+    source = state_file(args, "A")
+    sim = start_simulation(io.load(source), source)
+    S = np.linalg.inv(cauchy_tangent(sim))
+    axis = sim.d - 1
+    rows = [{"inertia": None, "modulus_network": float(1.0 / S[axis, axis])}]
+    for value in args.inertias:
+        start = Triaxial(strain=args.slope_strain, inertia=value, spacing=args.slope_strain / 40)
+        first, totals = run(start, source, f"inertia_start_A_I{value:g}", args)
+        curve = Triaxial(strain=1e-3, inertia=value, spacing=5e-5)
+        out, totals_curve = run(curve, source, f"inertia_A_I{value:g}", args)
+        rows.append({"inertia": value, "slope": initial_slope(first.curve, args.slope_strain),
+                     "steps": totals["steps"] + totals_curve["steps"],
+                     "start": {k: first.curve[k] for k in ("eps_a", "q")},
+                     "curve": {k: out.curve[k] for k in ("eps_a", "q", "eps_v")}})
+        print({k: v for k, v in rows[-1].items() if k not in ("curve", "start")}, flush=True)
+    return {"rows": rows, "slope_strain": args.slope_strain}
+
+
+def moderate(args):
+    """Triaxial curves of A, C, D to 5 % at --inertia: q/p, eps_v, z* against eps_a, and the peak."""
+    rows = []
+    for state in args.states:
+        path = Triaxial(strain=0.05, inertia=args.inertia, spacing=1e-3)
+        out, totals = run(path, state_file(args, state), f"moderate_{state}_I{args.inertia:g}", args)
+        c = out.curve
+        rows.append({"state": state, "inertia": args.inertia, "finished": totals["finished"],
+                     "peak_q_over_p": float(np.nanmax(c["q_over_p"])),
+                     "curve": {k: c[k] for k in ("eps_a", "eps_v", "q_over_p", "z_star", "phi", "sliding")}})
+    return {"rows": rows}
+
+
+def oedometric(args):
+    """K0 along the loading and unloading branches of an oedometric cycle P -> 10 P -> P."""
+    rows = []
+    for state in args.states:
+        out, totals = run(Oedometric(axial_stress=10.0, inertia=args.inertia), state_file(args, state),
+                          f"oedometric_{state}_I{args.inertia:g}", args)
+        c = out.curve
+        turn = int(np.argmax(c["sigma_a"]))
+        rows.append({"state": state, "finished": totals["finished"], "k0_loading": c["k0"][1:turn + 1],
+                     "k0_unloading": c["k0"][turn:], "sigma_a": c["sigma_a"], "eps_a": c["eps_a"]})
+    return {"rows": rows}
+
+
+def cycle(args):
+    """Phi, z*, x0, B, G at each level of the isotropic cycle, up and down."""
+    rows = []
+    for state in args.states:
+        out, totals = run(IsotropicCycle(levels=HALF_DECADES, inertia=1e-4), state_file(args, state),
+                          f"cycle_{state}", args)
+        c = out.curve
+        rows.append({"state": state, "finished": totals["finished"],
+                     **{k: c[k] for k in ("p", "phi", "z_star", "x0", "bulk", "shear", "equilibrium")}})
+    return {"rows": rows}
+
+
+STUDIES = {"elastic": elastic, "inertia": inertia, "moderate": moderate, "oedometric": oedometric, "cycle": cycle}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--study", required=True, choices=STUDIES)
+    parser.add_argument("--states", nargs="+", default=None, help="default: A D (moderate: A C D)")
+    parser.add_argument("--state-n", type=int, default=4000)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--dqs", type=float, nargs="+", default=list(DQS))
+    parser.add_argument("--inertias", type=float, nargs="+", default=list(INERTIAS))
+    parser.add_argument("--inertia", type=float, default=1e-5, help="I of the moderate and oedometric paths")
+    parser.add_argument("--slope-strain", type=float, default=1e-6, help="eps_a range of the initial slope")
+    parser.add_argument("--quiet", action="store_true")
+    args = parser.parse_args()
+    args.states = args.states or (["A", "C", "D"] if args.study == "moderate" else ["A", "D"])
+    os.makedirs(WORK, exist_ok=True)
+    result = {"study": args.study, "state_n": args.state_n, "seed": args.seed, **STUDIES[args.study](args)}
+    report.write(result, f"quasistatic_{args.study}", echo=False)
+
+
+if __name__ == "__main__":
+    main()
