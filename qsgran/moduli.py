@@ -28,22 +28,17 @@ For Hertz contacts in 3D the closed form in the pressure is also given:
 B_V = (1/6) [3 z^2 Phi^2 E~^2 P / pi^2]^(1/3), G_V = B_V (3/5)(1 + 3 alpha / 2)
 (Walton, JMPS 35, 213, 1987; Agnolin & Roux, PRE 76, 061304, 2007).
 """
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from .contacts import Forces, love_weber_stress
 from .errors import InputError
 from .network.build import build
-from .network.counts import grain_dof_table
-from .network.elimination import schur_complement
+from .network.condensation import condensation as condense
 from .network.rigidity import contact_forces, tangent_frame
 from .network.stiffness import contact_stiffness, elastic_forces, network_stiffness
 from .rattlers import RattlerRule
-
-REGULARISATION = 1e-10
 
 
 @dataclass(frozen=True)
@@ -74,6 +69,15 @@ class Moduli:
         P = tr(sigma) / d from the contact forces.
     n_rattlers, n_contacts : int
     geometric, frictional : bool
+    rattlers : ndarray of bool (N,)
+    network : Network
+        The backbone condensed (:func:`~qsgran.network.build.build`).
+    condensation : Condensation
+        K_uu factorised and X = K_uu^{-1} K_ue (:mod:`qsgran.network.condensation`):
+        :func:`response` with ``moduli=`` reuses it, so that a strain or stress
+        increment after the tensor costs a product with X.
+    options : dict
+        The ``geometric``, ``sliding`` and ``lever`` of the stiffness condensed.
     """
 
     C: np.ndarray
@@ -94,6 +98,9 @@ class Moduli:
     geometric: bool
     frictional: bool
     rattlers: np.ndarray = field(repr=False)
+    network: object = field(default=None, repr=False)
+    condensation: object = field(default=None, repr=False)
+    options: dict = field(default_factory=dict, repr=False)
 
 
 def isotropic(C):
@@ -152,7 +159,8 @@ def elastic_tensor(packing, contacts, law, forces=None, frictional=True, remove_
     Moduli
     """
     net = moduli_network(packing, contacts, law, forces, frictional, remove_rattlers, force_tol, rule)
-    return network_moduli(net, geometric, sliding, tol, lever)
+    m = network_moduli(net, geometric, sliding, tol, lever)
+    return replace(m, options={**m.options, "remove_rattlers": remove_rattlers, "force_tol": force_tol, "rule": rule})
 
 
 def network_moduli(net, geometric=True, sliding=None, tol=1e-9, lever="surface"):
@@ -180,7 +188,8 @@ def network_moduli(net, geometric=True, sliding=None, tol=1e-9, lever="surface")
     packing, law, dofs = net.packing, net.law, net.dofs
     K = network_stiffness(net, geometric, sliding, lever)
     V = packing.cell.volume
-    C, mechanisms = _clean(condense(K, dofs, packing) / V, tol)
+    condensed = condense(K, dofs, packing)
+    C, mechanisms = _clean(condensed.S / V, tol)
     C_aff = K[dofs.strain][:, dofs.strain].toarray() / V
     c, f = backbone_forces(net)
     bv, gv = effective_medium(packing, c, law, net.frictional)
@@ -188,27 +197,10 @@ def network_moduli(net, geometric=True, sliding=None, tol=1e-9, lever="surface")
     bh, gh = hertz_voigt(packing, c, law, pressure, net.frictional)
     vals = np.linalg.eigvalsh(0.5 * (C + C.T))
     stable = bool(vals.min() >= -tol * max(np.abs(vals).max(), 1e-300))
+    options = {"geometric": bool(geometric), "sliding": sliding, "lever": lever}
     return Moduli(C, *isotropic(C), C_aff, *isotropic(C_aff), bv, gv, bh, gh, mechanisms, stable, pressure,
-                  int(net.rattlers.sum()), len(c), bool(geometric), net.frictional, net.rattlers)
-
-
-def condense(K, dofs, packing):
-    """Schur complement K_ee - K_eu (K_uu + eps I)^{-1} K_ue by nested-dissection elimination."""
-    n_in = dofs.strain.start
-    diag = K.diagonal()[:n_in]
-    eps = REGULARISATION * (diag.max() if n_in and diag.max() > 0 else 1.0)
-    reg = sp.diags(np.r_[np.full(n_in, eps), np.zeros(dofs.n_strain)])
-    A = (K + reg).tocsr()
-    asym = abs(A - A.T).max() if A.nnz else 0.0
-    mode = "cholesky" if asym <= 1e-12 * abs(A).max() else "lu"
-    if mode == "cholesky":
-        A = 0.5 * (A + A.T)
-    s = packing.cell.wrapped_fractional(packing.x[dofs.grains])
-    root = np.arange(dofs.strain.start, dofs.n_dof)
-    if n_in == 0:
-        return A.toarray()
-    S, _ = schur_complement(A, grain_dof_table(dofs), root, s, packing.cell.widths(), mode=mode)
-    return S
+                  int(net.rattlers.sum()), len(c), bool(geometric), net.frictional, net.rattlers, net, condensed,
+                  options)
 
 
 def _clean(C, tol):
@@ -285,22 +277,75 @@ class Response:
 
 
 def response(packing, contacts, law, forces=None, strain=None, stress=None, frictional=True, remove_rattlers=True,
-             geometric=True, sliding=None, force_tol=1e-6, lever="surface", rule="count"):
+             geometric=True, sliding=None, force_tol=1e-6, lever="surface", rule="count", moduli=None):
     """Displacements, rotations and contact force increments for a strain or stress increment.
 
     Builds the network as :func:`elastic_tensor` does and calls :func:`network_response`.
+    With ``moduli`` (the :class:`Moduli` of :func:`elastic_tensor` for the same
+    packing, contacts, forces and options) its network and factorisation are
+    reused: no rebuild, no new factorisation (a product with X per increment).
+
+    Raises
+    ------
+    InputError
+        If ``moduli`` was computed for another packing, contact list, forces or options.
     """
-    net = moduli_network(packing, contacts, law, forces, frictional, remove_rattlers, force_tol, rule)
-    return network_response(net, strain, stress, geometric, sliding, lever)
+    if moduli is None:
+        net = moduli_network(packing, contacts, law, forces, frictional, remove_rattlers, force_tol, rule)
+        return network_response(net, strain, stress, geometric, sliding, lever)
+    asked = {"frictional": bool(frictional), "geometric": bool(geometric), "sliding": sliding, "lever": lever,
+             "remove_rattlers": remove_rattlers, "force_tol": force_tol, "rule": rule}
+    _check_same_state(moduli, packing, contacts, forces, asked)
+    stiffness = {key: moduli.options[key] for key in ("geometric", "sliding", "lever")}
+    return network_response(moduli.network, strain, stress, condensation=moduli.condensation, **stiffness)
 
 
-def network_response(net, strain=None, stress=None, geometric=True, sliding=None, lever="surface"):
+def _check_same_state(moduli, packing, contacts, forces, asked):
+    """Refuse a Moduli computed for another state or with other options than those asked."""
+    net = moduli.network
+    if net is None or moduli.condensation is None:
+        raise InputError("moduli: it carries no factorisation; pass the result of elastic_tensor or network_moduli")
+    same = (net.packing.n == packing.n and np.array_equal(net.packing.x, packing.x)
+            and len(net.contacts) == len(contacts) and np.array_equal(net.contacts.ij, contacts.ij))
+    if forces is not None:
+        same = same and net.forces is not None and np.array_equal(net.forces.fn, forces.fn) \
+            and np.array_equal(net.forces.ft, forces.ft)
+    if not same:
+        raise InputError("moduli: computed for another packing, contact list or forces; "
+                         "call elastic_tensor on this state first")
+    recorded = {**moduli.options, "frictional": moduli.frictional}
+    for key, value in asked.items():
+        if key in recorded and not _equal(recorded[key], value):
+            raise InputError(f"{key}: moduli was computed with {key}={recorded[key]!r}, not {value!r}; "
+                             "pass the same options (or compute the response without moduli)")
+
+
+def _equal(a, b):
+    if a is None or b is None or isinstance(a, str):
+        return a is b or a == b
+    return np.array_equal(np.asarray(a), np.asarray(b))
+
+
+def network_response(net, strain=None, stress=None, geometric=True, sliding=None, lever="surface",
+                     condensation=None):
     """Quasistatic response of a network to a strain or a stress increment.
 
     Exactly one of ``strain`` or ``stress`` (Voigt vectors, engineering shears,
     compression positive) is imposed; the grains relax to equilibrium,
-    K q = (0, V d sigma) (stress) or K_uu q_u = -K_ue d e (strain). The grain block
-    is regularised as in :func:`elastic_tensor`; the solve is a sparse LU.
+    K_uu q_u = -K_ue d e (strain) or K q = (0, V d sigma) (stress), with the grain
+    block regularised as in :func:`elastic_tensor`, by the static condensation of
+    :mod:`qsgran.network.condensation` (factorised here unless ``condensation``
+    is given).
+
+    Parameters
+    ----------
+    net : Network
+    strain, stress : array_like (nv,), optional
+    geometric, sliding, lever
+        The stiffness, as in :func:`network_moduli`.
+    condensation : Condensation, optional
+        The condensation of this network's stiffness with these options
+        (``Moduli.condensation``), reused as it is.
 
     Returns
     -------
@@ -308,24 +353,12 @@ def network_response(net, strain=None, stress=None, geometric=True, sliding=None
     """
     if (strain is None) == (stress is None):
         raise InputError("strain, stress: give exactly one of the two increments")
-    K = network_stiffness(net, geometric, sliding, lever)
-    dofs = net.dofs
-    nv, n_in, V = dofs.n_strain, dofs.strain.start, net.packing.cell.volume
-    given = np.asarray(strain if stress is None else stress, dtype=np.float64)
-    if given.shape != (nv,):
-        raise InputError(f"{'strain' if stress is None else 'stress'}: expected a Voigt vector of length {nv}")
-    diag = K.diagonal()[:n_in]
-    eps = REGULARISATION * (diag.max() if n_in and diag.max() > 0 else 1.0)
-    q = np.zeros(dofs.n_dof)
-    if stress is None:
-        q[dofs.strain] = given
-        Kuu = (K[:n_in][:, :n_in] + eps * sp.eye(n_in)).tocsc()
-        q[:n_in] = spla.splu(Kuu).solve(-(K[:n_in][:, dofs.strain] @ given))
-    else:
-        A = (K + sp.diags(np.r_[np.full(n_in, eps), np.zeros(nv)])).tocsc()
-        q = spla.splu(A).solve(np.r_[np.zeros(n_in), V * given])
-    u, w, e = dofs.unpack(q)
-    return Response(u, w, e, (K @ q)[dofs.strain] / V, _force_increments(net, q, sliding))
+    if condensation is None:
+        condensation = condense(network_stiffness(net, geometric, sliding, lever), net.dofs, net.packing)
+    q = condensation.strain_increment(strain) if stress is None else condensation.stress_increment(stress)
+    u, w, e = net.dofs.unpack(q)
+    stress_increment = (condensation.K @ q)[net.dofs.strain] / condensation.volume
+    return Response(u, w, e, stress_increment, _force_increments(net, q, sliding))
 
 
 def _force_increments(net, q, sliding):
