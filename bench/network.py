@@ -1,22 +1,28 @@
-"""Benchmark of the network solver on an N = 4000 frictional 3D packing (not a test).
+"""Benchmark of the network solver on DEM states (not a test).
 
-The packing: 4000 bidisperse spheres (diameter ratio 1.4), compressed from a gas in
-small affine steps to Phi = 0.70 and relaxed after each step by L-BFGS on the
-harmonic overlap energy (a fast frictionless relaxation written here; no DEM
-packing of this size is stored in the repository). Contact law: linear-linear,
-K_N = 1, K_T / K_N = 0.8235 (Mindlin at nu = 0.3), frictional network (d rows
-per contact, rotations), F_T = 0.
+The states: qsgran HDF5 files of equilibrated DEM packings, by default the N = 4000
+states A and D of bench/assembling.py (glass, P = 10 kPa, mu = 0.3, full stress
+control) in bench/work/; any state prepared by `qsgran prepare` will do. The file's
+contact law (Hertz-Mindlin), its contacts and its stored forces (F_T != 0, so that
+K is not symmetric and the LU fronts of qsgran.network.factor are used).
 
-Measured: wall time of ``qsgran.network.count`` (sparse inertia method, two
-factorisations: the count and the gap certificate) and of
-``qsgran.moduli.elastic_tensor`` (full 6 x 6 tensor), peak resident memory.
-Prints JSON and writes bench/results/network.json.
+Timed, per state (wall and CPU time of this process):
 
-OpenBLAS runs single-threaded here (set before numpy loads): on this 2-core machine
-shared by several jobs, its spinning threads made the many small dense fronts of the
-elimination ~10x slower (N = 1000: 15 s with 2 threads under load, 1.2 s with one).
+* ``qsgran.network.count``: sparse inertia method with the gap certificate (two
+  factorisations), frictional network;
+* ``qsgran.moduli.elastic_tensor``: the full tensor (factorisation of K_uu, X =
+  K_uu^{-1} K_ue, S = K_ee - K_eu X);
+* ``qsgran.moduli.response`` to a strain and to a stress increment with
+  ``moduli=`` (the factorisation of the tensor reused), and once without it (a
+  fresh network, stiffness and factorisation), whose displacements the reused ones
+  must match.
 
-Usage: python bench/network.py [--n 4000] [--seed 0] [--packing FILE] [--save FILE]
+OpenBLAS runs single-threaded (set before numpy loads): on this 2-core machine
+shared by several jobs its spinning threads made the many small dense fronts ~10x
+slower. The 1-minute load average is recorded before and after each state.
+Prints JSON and writes bench/results/network.json (or --output).
+
+Usage: python bench/network.py [STATE.h5 ...] [--output FILE]
 """
 import argparse
 import os
@@ -26,107 +32,77 @@ import time
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
-from scipy.optimize import minimize  # noqa: E402
 
-from qsgran import Forces, Packing, find_contacts, from_name, granular_gas, io  # noqa: E402
-from qsgran.moduli import elastic_tensor  # noqa: E402
+from qsgran import io  # noqa: E402
+from qsgran.laws import from_attrs  # noqa: E402
+from qsgran.moduli import elastic_tensor, response  # noqa: E402
 from qsgran.network import count  # noqa: E402
 import report  # noqa: E402  (bench/report.py, beside this script)
 
-
-class OverlapEnergy:
-    """Harmonic energy sum h^2 / 2 and its gradient, with a Verlet list (margin 0.3).
-
-    The list is rebuilt whenever a grain has moved more than half the margin since
-    the last build, so it always holds every overlapping pair.
-    """
-
-    def __init__(self, packing, margin=0.3):
-        self.packing, self.margin, self.x_ref = packing, margin, None
-
-    def _pairs(self, x):
-        if self.x_ref is None or np.abs(x - self.x_ref).max() > 0.5 * self.margin:
-            near = find_contacts(self.packing.with_positions(x), gap=self.margin)
-            self.pairs, self.x_ref = (near.ij[:, 0], near.ij[:, 1], near.image.astype(float)), x.copy()
-        return self.pairs
-
-    def __call__(self, x_flat):
-        x = x_flat.reshape(-1, 3)
-        i, j, image = self._pairs(x)
-        r = x[j] - x[i] + image @ self.packing.cell.H.T
-        ell = np.linalg.norm(r, axis=1)
-        h = np.maximum(self.packing.radii[i] + self.packing.radii[j] - ell, 0.0)
-        g = h[:, None] * r / ell[:, None]
-        grad = np.zeros_like(x)
-        np.add.at(grad, i, g)
-        np.add.at(grad, j, -g)
-        return 0.5 * np.sum(h ** 2), grad.ravel()
+WORK = os.path.join(os.path.dirname(os.path.abspath(__file__)), "work")
+DEFAULT_STATES = [os.path.join(WORK, f"{state}_n4000_seed0.h5") for state in "AD"]
 
 
-def relax(p, gtol):
-    """L-BFGS on the overlap energy at fixed cell."""
-    res = minimize(OverlapEnergy(p), p.x.ravel(), jac=True, method="L-BFGS-B",
-                   options={"gtol": gtol, "ftol": 1e-18, "maxiter": 100000, "maxcor": 30})
-    return p.with_positions(res.x.reshape(-1, 3))
-
-
-def packing(n, phi, seed):
-    """Gas at 0.4 compressed in 8 affine steps to phi, relaxed after each."""
-    rng = np.random.default_rng(seed)
-    diameters = np.where(rng.uniform(size=n) < 0.5, 2.0 / 2.4, 2.8 / 2.4)
-    p = granular_gas(n, 3, phi=0.4, diameters=diameters, seed=seed)
-    for target in np.linspace(0.4, phi, 9)[1:]:
-        scale = (p.solid_fraction / target) ** (1.0 / 3.0)
-        p = relax(Packing(p.x * scale, p.radii, p.cell.deformed(np.eye(3) * scale)), gtol=1e-6)
-    return relax(p, gtol=1e-10)
+def load_state(path):
+    """Packing, contacts, forces, law and attributes of a finished DEM state; exits with a message otherwise."""
+    if not os.path.exists(path):
+        raise SystemExit(f"{path}: no such state file; prepare it with bench/assembling.py --n 4000 --seeds 0 "
+                         f"(or `qsgran prepare --procedure A -n 4000 --seed 0 -o {path}`), or pass state files")
+    record = io.load(path)
+    if record.forces is None or not record.attrs.get("equilibrium", False):
+        raise SystemExit(f"{path}: not an equilibrated state with forces (a checkpoint being written?); "
+                         "wait for its run to finish")
+    return record, from_attrs(record.attrs, required=True, source=path)
 
 
 def timed(fn, *args, **kwargs):
     """Result, wall time and CPU time of this process (the machine is shared: both are reported)."""
     start, cpu = time.perf_counter(), time.process_time()
     out = fn(*args, **kwargs)
-    return out, (time.perf_counter() - start, time.process_time() - cpu)
+    return out, {"wall_s": time.perf_counter() - start, "cpu_s": time.process_time() - cpu,
+                 "load_average_1min": os.getloadavg()[0]}
+
+
+def bench_state(path):
+    """Counts, tensor and responses of one state."""
+    record, law = load_state(path)
+    p, c, f = record.packing, record.contacts, record.forces
+    out = {"file": os.path.basename(path), "n_grains": p.n, "n_contacts": len(c), "phi": p.solid_fraction,
+           "law": law.name, "mu": law.mu, "load_average_1min_start": os.getloadavg()[0]}
+    counts, out["counts_time"] = timed(count, p, c, f, frictional=True, method="sparse")
+    out["counts"] = {"n_dof": counts.n_dof, "n_rows": counts.n_rows, "rank": counts.rank, "h": counts.h,
+                     "k": counts.k, "n_rattlers": counts.n_rattlers, "trivial": counts.trivial, "gap": counts.gap}
+    m, out["elastic_tensor_time"] = timed(elastic_tensor, p, c, law, forces=f)
+    out["moduli"] = {"bulk": m.bulk, "shear": m.shear, "bulk_affine": m.bulk_affine, "shear_affine": m.shear_affine,
+                     "stable": m.stable, "factor_mode": m.condensation.factor.mode, "pressure": m.pressure}
+    de = np.zeros(6)
+    de[[0, 5]] = 1e-6                                          # an axial and a shear strain step
+    strain, out["response_strain_reused_time"] = timed(response, p, c, law, forces=f, strain=de, moduli=m)
+    stress, out["response_stress_reused_time"] = timed(response, p, c, law, forces=f, stress=strain.stress,
+                                                        moduli=m)
+    fresh, out["response_strain_fresh_time"] = timed(response, p, c, law, forces=f, strain=de)
+    scale = np.abs(fresh.u).max()
+    out["response_checks"] = {"reused_vs_fresh_u": float(np.abs(strain.u - fresh.u).max() / scale),
+                              "stress_back_to_strain": float(np.abs(stress.strain - de).max() / np.abs(de).max())}
+    out["load_average_1min_end"] = os.getloadavg()[0]
+    return out
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--n", type=int, default=4000)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--packing", help="reuse a packing saved by --save (skips the relaxation)")
-    parser.add_argument("--save", help="save the relaxed packing to this qsgran file")
+    parser.add_argument("states", nargs="*", default=DEFAULT_STATES,
+                        help="qsgran HDF5 DEM states (default bench/work/{A,D}_n4000_seed0.h5)")
+    parser.add_argument("--output", help="JSON file (default bench/results/network.json)")
     args = parser.parse_args()
-    if args.packing:
-        p, prep_s = io.load(args.packing).packing, None
-    else:
-        p, (prep_s, _) = timed(packing, args.n, 0.70, args.seed)
-    c = find_contacts(p)
-    forces = Forces(c.overlap, np.zeros((len(c), 3)))
-    if args.save:
-        io.save(args.save, p, c, forces)
-    law = from_name("linear-linear", kn=1.0, kt_over_kn=0.8235, mu=0.5)
-    counts, count_s = timed(count, p, c, forces, frictional=True, method="sparse")
-    _, count1_s = timed(count, p, c, forces, frictional=True, method="sparse", gap_probe=None)
-    moduli, moduli_s = timed(elastic_tensor, p, c, law, forces, frictional=True)
-    overlap_lever, overlap_s = timed(elastic_tensor, p, c, law, forces, frictional=True, lever="overlap")
-    frictionless, frictionless_s = timed(count, p, c, forces, frictional=False, method="sparse")
-    result = {
-        "n_grains": p.n, "n_contacts": len(c), "phi": p.solid_fraction, "packing_s": prep_s,
-        "counts": {"n_dof": counts.n_dof, "n_rows": counts.n_rows, "rank": counts.rank, "h": counts.h,
-                   "k": counts.k, "n_rattlers": counts.n_rattlers, "trivial": counts.trivial, "gap": counts.gap,
-                   "seconds": count_s[0], "cpu_seconds": count_s[1],
-                   "seconds_without_gap_certificate": count1_s[0], "cpu_seconds_without_gap_certificate": count1_s[1]},
-        "counts_frictionless": {"h": frictionless.h, "k": frictionless.k, "seconds": frictionless_s[0],
-                                "cpu_seconds": frictionless_s[1]},
-        "moduli": {"bulk": moduli.bulk, "shear": moduli.shear, "bulk_affine": moduli.bulk_affine,
-                   "shear_affine": moduli.shear_affine, "seconds": moduli_s[0], "cpu_seconds": moduli_s[1]},
-        "moduli_dem_lever": {"bulk": overlap_lever.bulk, "shear": overlap_lever.shear, "seconds": overlap_s[0],
-                             "cpu_seconds": overlap_s[1],
-                             "note": "lever='overlap': non-symmetric K, LU fronts"},
-        "load_average_1min": os.getloadavg()[0],
-        "peak_rss_gb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6,
-        "cpu_count": os.cpu_count(),
-    }
-    report.write(result, "network")
+    for path in args.states:        # refuse before any long run
+        load_state(path)
+    result = {"openblas_threads": os.environ["OPENBLAS_NUM_THREADS"], "niceness": os.nice(0),
+              "cpu_count": os.cpu_count(), "states": []}
+    for path in args.states:
+        result["states"].append(bench_state(path))
+        print(f"{path}: done", flush=True)
+    result["peak_rss_gb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6
+    report.write(result, "network", path=args.output)
 
 
 if __name__ == "__main__":
