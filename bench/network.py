@@ -74,7 +74,7 @@ def bench_state(path):
                      "k": counts.k, "n_rattlers": counts.n_rattlers, "trivial": counts.trivial, "gap": counts.gap}
     m, out["elastic_tensor_time"] = timed(elastic_tensor, p, c, law, forces=f)
     out["moduli"] = {"bulk": m.bulk, "shear": m.shear, "bulk_affine": m.bulk_affine, "shear_affine": m.shear_affine,
-                     "stable": m.stable, "factor_mode": m.condensation.factor.mode, "pressure": m.pressure}
+                     "stable": m.stable, "solver": m.condensation.solver.method, "pressure": m.pressure}
     de = np.zeros(6)
     de[[0, 5]] = 1e-6                                          # an axial and a shear strain step
     strain, out["response_strain_reused_time"] = timed(response, p, c, law, forces=f, strain=de, moduli=m)

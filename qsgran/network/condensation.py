@@ -13,15 +13,24 @@ and the cell rows then carry K q = S e with the Schur complement
 
 eps = 1e-10 max diag K_uu regularises the global translations and floppy modes
 (exact in the limit when K is positive semi-definite, K_ue being orthogonal to
-the null vectors of K_uu). K_uu is factorised once
-(:class:`~qsgran.network.factor.FrontalFactor`: Cholesky fronts when K is
-symmetric, LU fronts otherwise, e.g. with tangential forces F_T != 0), X is
-computed by one solve with the d(d+1)/2 columns of K_ue, and every later load
-increment costs a product with X:
+the null vectors of K_uu). K_uu + eps I = A is factorised once
+(:class:`GrainSolver`), X is computed by one solve with the d(d+1)/2 columns of
+K_ue, and every later load increment costs a product with X:
 
 * strain increment de: q = (-X de, de);
 * stress increment d sigma: S de = V d sigma, then as above (the block
   elimination of K q = (0, V d sigma)).
+
+With tangential forces F_T != 0 K is not symmetric (:mod:`qsgran.network.stiffness`),
+but its antisymmetric part is O(|F_T| / ell), small against the springs
+(O(h / ell) relative for Hertz). The solver factorises the symmetric part
+A_s = (A + A^T) / 2 by Cholesky fronts (:class:`~qsgran.network.frontal.FrontalCholesky`,
+half the work of LU) and refines, x <- x + A_s^{-1} (b - A x) (iterative refinement
+with A_s as preconditioner, Golub & Van Loan, Matrix Computations, 4th ed., sec. 3.5.3),
+which contracts by about |A_s^{-1} (A - A_s)| per step, until the normwise backward
+error |b - A x|_inf / (|A|_inf |x|_inf + |b|_inf) <= BACKWARD_TOL, that of a direct
+solve. If A_s is not positive definite or the refinement stalls, A is factorised
+by LU fronts (:class:`~qsgran.network.frontal_lu.FrontalLU`).
 """
 from dataclasses import dataclass, field
 
@@ -30,10 +39,82 @@ import scipy.sparse as sp
 
 from ..errors import InputError, SolverError
 from .counts import grain_dof_table
-from .factor import FrontalFactor
+from .frontal import FrontalCholesky
+from .frontal_lu import FrontalLU
 
 REGULARISATION = 1e-10
-SYMMETRY_TOL = 1e-12        # |K - K^T| <= this max|K|: Cholesky fronts
+BACKWARD_TOL = 1e-14        # normwise backward error of the refined solves (~100 round-offs)
+REFINE_ITER = 30
+METHODS = ("auto", "lu")
+
+
+class GrainSolver:
+    """Solves with A = K_uu + eps I: refined Cholesky of its symmetric part, or LU (module docstring).
+
+    Parameters
+    ----------
+    A : sparse matrix (n, n)
+    dofs : DofMap
+    packing : Packing
+        Positions of the kept grains, for the nested-dissection ordering.
+    method : {"auto", "lu"}
+        "auto": Cholesky of the symmetric part with refinement, LU if that fails;
+        "lu": LU fronts at once.
+
+    Attributes
+    ----------
+    method : str
+        "cholesky" (symmetric A), "refined cholesky" or "lu": what the solves use.
+    """
+
+    def __init__(self, A, dofs, packing, method="auto"):
+        if method not in METHODS:
+            raise InputError(f"method: expected 'auto' or 'lu', got {method!r}")
+        self.A = sp.csr_matrix(A)
+        self._args = (grain_dof_table(dofs), packing.cell.wrapped_fractional(packing.x[dofs.grains]),
+                      packing.cell.widths())
+        self._norm = float(abs(self.A).sum(axis=1).max())
+        self._cholesky, self._lu = None, None
+        if method == "lu":
+            self._factor_lu()
+            return
+        sym = (0.5 * (self.A + self.A.T)).tocsr()
+        table, coords, widths = self._args
+        try:
+            self._cholesky = FrontalCholesky(sym, list(table), np.zeros(0, dtype=np.int64), coords, widths)
+            self._cholesky.factor(sym)
+        except SolverError:
+            self._factor_lu()
+            return
+        symmetric = abs(self.A - sym).max() <= 1e-12 * abs(self.A).max()
+        self.method = "cholesky" if symmetric else "refined cholesky"
+
+    def _factor_lu(self):
+        self._lu, self._cholesky, self.method = FrontalLU(self.A, *self._args), None, "lu"
+
+    def solve(self, b):
+        """x = A^{-1} b, b of shape (n,) or (n, k) (LU fronts from the first stalled refinement on)."""
+        if self._lu is None:
+            x = self._refined(np.asarray(b, dtype=np.float64))
+            if x is not None:
+                return x
+            self._factor_lu()
+        return self._lu.solve(b)
+
+    def _refined(self, b):
+        """Iterative refinement with the Cholesky factor of the symmetric part, or None if it stalls."""
+        x = self._cholesky.solve(b)
+        previous = np.inf
+        for _ in range(REFINE_ITER):
+            r = b - self.A @ x
+            error = np.abs(r).max() / max(self._norm * np.abs(x).max() + np.abs(b).max(), 1e-300)
+            if error <= BACKWARD_TOL:
+                return x
+            if error > 0.5 * previous:
+                return None
+            previous = error
+            x = x + self._cholesky.solve(r)
+        return None
 
 
 @dataclass(frozen=True)
@@ -51,8 +132,8 @@ class Condensation:
     X : ndarray (N_f - nv, nv)
     eps : float
         The regularisation of K_uu.
-    factor : FrontalFactor or None
-        The factorisation of K_uu + eps I (None without grain dofs), for other solves.
+    solver : GrainSolver or None
+        Solves with K_uu + eps I (None without grain dofs).
     """
 
     K: sp.csr_matrix = field(repr=False)
@@ -61,7 +142,7 @@ class Condensation:
     S: np.ndarray
     X: np.ndarray = field(repr=False)
     eps: float
-    factor: FrontalFactor | None = field(repr=False)
+    solver: GrainSolver | None = field(repr=False)
 
     def strain_increment(self, strain):
         """q = (-X de, de): the grains relaxed under the strain increment de."""
@@ -93,7 +174,7 @@ class Condensation:
         return value
 
 
-def condensation(K, dofs, packing):
+def condensation(K, dofs, packing, method="auto"):
     """Factorise K_uu + eps I once and condense K on the cell strain.
 
     Parameters
@@ -104,6 +185,8 @@ def condensation(K, dofs, packing):
         With the cell strain columns.
     packing : Packing
         Positions of the kept grains, for the nested-dissection ordering.
+    method : {"auto", "lu"}
+        See :class:`GrainSolver`.
 
     Returns
     -------
@@ -112,7 +195,7 @@ def condensation(K, dofs, packing):
     Raises
     ------
     SolverError
-        If K_uu + eps I is singular (or not positive definite when K is symmetric).
+        If K_uu + eps I is singular to working precision.
     """
     if not dofs.cell:
         raise InputError("dofs: the condensation needs the cell strain columns; build the network with cell=True")
@@ -126,13 +209,6 @@ def condensation(K, dofs, packing):
     eps = REGULARISATION * (diag.max() if n_in and diag.max() > 0 else 1.0)
     if n_in == 0:
         return Condensation(K, dofs, packing.cell.volume, Kee, np.zeros((0, nv)), eps, None)
-    A = (Kuu + eps * sp.eye(n_in)).tocsr()
-    asym = abs(A - A.T).max() if A.nnz else 0.0
-    symmetric = asym <= SYMMETRY_TOL * abs(A).max()
-    if symmetric:
-        A = 0.5 * (A + A.T)
-    coords = packing.cell.wrapped_fractional(packing.x[dofs.grains])
-    factor = FrontalFactor(A, grain_dof_table(dofs), coords, packing.cell.widths(),
-                           mode="cholesky" if symmetric else "lu")
-    X = factor.solve(Kue.toarray())
-    return Condensation(K, dofs, packing.cell.volume, Kee - Keu @ X, X, eps, factor)
+    solver = GrainSolver(Kuu + eps * sp.eye(n_in), dofs, packing, method)
+    X = solver.solve(Kue.toarray())
+    return Condensation(K, dofs, packing.cell.volume, Kee - Keu @ X, X, eps, solver)

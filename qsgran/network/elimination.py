@@ -14,7 +14,8 @@ in one pass,
   A = G^T G - sigma I (shared/methods.md section 1.3).
 
 Dense LAPACK/BLAS work on the fronts replaces SuperLU's sparse kernels; the
-factors are not kept (solves use :func:`scipy.sparse.linalg.splu`).
+factors are not kept (solves: :mod:`qsgran.network.frontal` and
+:mod:`qsgran.network.frontal_lu`).
 """
 from dataclasses import dataclass, field
 
@@ -25,7 +26,7 @@ from numba import njit
 from scipy.linalg.blas import dsyrk
 from scipy.sparse.csgraph import maximum_bipartite_matching
 
-from ..errors import SolverError
+from ..errors import InputError, SolverError
 
 
 @dataclass
@@ -151,14 +152,6 @@ def _eliminate(MVV, MVB, MBB, mode):
     return MBB - W.T @ Z, negatives
 
 
-def _eliminate_lu(M, nv):
-    """Non-symmetric front: M_BB - M_BV M_VV^{-1} M_VB by LU with partial pivoting."""
-    if nv == 0:
-        return M[nv:, nv:]
-    lu_piv = la.lu_factor(M[:nv, :nv], check_finite=False)
-    return M[nv:, nv:] - M[nv:, :nv] @ la.lu_solve(lu_piv, M[:nv, nv:], check_finite=False)
-
-
 def _block_eigenvalues(dblock):
     """Eigenvalues of the 1x1 / 2x2 block diagonal D of an LDL^T factorisation."""
     n = len(dblock)
@@ -185,11 +178,10 @@ def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_
     root : ndarray of int
         Dofs kept to the end (may be empty).
     coords, widths : see :func:`dissection_tree`.
-    mode : {"cholesky", "inertia", "lu"}
+    mode : {"cholesky", "inertia"}
         "cholesky": A_ii must be positive definite (raises SolverError otherwise);
-        "inertia": indefinite fronts fall back to a Bunch-Kaufman LDL^T;
-        "lu": A need not be symmetric (dense LU with partial pivoting on the
-        fronts; the structure is still symmetric); no inertia (0 returned).
+        "inertia": indefinite fronts fall back to a Bunch-Kaufman LDL^T.
+        (Non-symmetric matrices: :class:`qsgran.network.frontal_lu.FrontalLU`.)
     leaf_size : int
     plan : tuple, optional
         Output of :func:`dissection_plan` for this sparsity (computed if omitted).
@@ -201,8 +193,9 @@ def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_
     negatives : int
         Number of negative eigenvalues of A_ii (Sylvester's law of inertia).
     """
+    if mode not in ("cholesky", "inertia"):
+        raise InputError(f"mode: expected 'cholesky' or 'inertia', got {mode!r}")
     A = sp.csr_matrix(A)
-    AT = A.T.tocsr() if mode == "lu" else A
     root = np.asarray(root, dtype=np.int64)
     plan = plan if plan is not None else dissection_plan(A, grain_dofs, coords, widths, leaf_size)
     update, negatives = {}, 0
@@ -214,26 +207,16 @@ def schur_complement(A, grain_dofs, root, coords, widths, mode="cholesky", leaf_
         where[fdofs] = np.arange(len(fdofs))
         rows = A[vdofs][:, fdofs].toarray()
         children = [update.pop(id(child)) for child in node.children]
-        if mode == "lu":
-            M = np.zeros((len(fdofs), len(fdofs)))
-            M[:nv] = rows
-            M[nv:, :nv] = AT[vdofs][:, fdofs[nv:]].toarray().T
-            for cdofs, U in children:
-                at = where[cdofs]
-                M[np.ix_(at, at)] += U
-            U, neg = _eliminate_lu(M, nv), 0
-        else:
-            MVV, MVB = np.ascontiguousarray(rows[:, :nv]), np.asfortranarray(rows[:, nv:])
-            MBB = np.zeros((len(fdofs) - nv,) * 2, order="F")
-            for cdofs, U in children:
-                _extend_add_upper(MVV, MVB, MBB, nv, where[cdofs], U)
-            U, neg = _eliminate(MVV, MVB, MBB, mode)
+        MVV, MVB = np.ascontiguousarray(rows[:, :nv]), np.asfortranarray(rows[:, nv:])
+        MBB = np.zeros((len(fdofs) - nv,) * 2, order="F")
+        for cdofs, U in children:
+            _extend_add_upper(MVV, MVB, MBB, nv, where[cdofs], U)
+        U, neg = _eliminate(MVV, MVB, MBB, mode)
         negatives += neg
         where[fdofs] = -1
         update[id(node)] = (fdofs[nv:], U)
     _, U = update.pop(id(node))    # the root front's boundary is exactly the root dofs
-    if mode != "lu":
-        U = np.triu(U) + np.triu(U, 1).T
+    U = np.triu(U) + np.triu(U, 1).T
     return A[root][:, root].toarray() + U, negatives
 
 
@@ -278,7 +261,7 @@ def front_walk(plan):
     own neighbours and its children's boundaries, minus the subtree), sorted by
     elimination rank so that upper triangles stay upper (Duff & Reid, ACM TOMS 9,
     302, 1983; Liu, SIAM Rev. 34, 82, 1992). Shared by :func:`schur_complement`
-    and :class:`qsgran.rigid.frontal.FrontalCholesky`.
+    and :class:`qsgran.network.frontal.FrontalCholesky`.
 
     Parameters
     ----------

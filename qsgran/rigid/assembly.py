@@ -19,7 +19,7 @@ import scipy.sparse.linalg as spla
 from numba import njit
 
 from ..errors import SolverError
-from .frontal import FrontalCholesky
+from ..network.frontal import FrontalCholesky
 
 FRONTAL_MIN_ROWS = 2000      # below this, SuperLU is as fast and needs no grain geometry
 
@@ -115,7 +115,7 @@ def _accumulate(data, positions, local, J):
 def linear_solver(red, pattern):
     """A factory H -> (g -> H^{-1} g) for the Newton matrices of ``red`` with sparsity ``pattern``.
 
-    Nested-dissection fronts (:class:`qsgran.rigid.frontal.FrontalCholesky`,
+    Nested-dissection fronts (:class:`qsgran.network.frontal.FrontalCholesky`,
     symbolic analysis done here, once) for large packings with grain
     positions; SuperLU otherwise.
     """

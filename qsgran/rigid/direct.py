@@ -53,7 +53,7 @@ def solve_direct(problem, objective=MinimumNorm(), *, settings=None, tol=TOL, fr
         Admissibility tolerance checked on the returned forces.
     frontal : bool
         First try qsgran's own solvers, whose Newton systems are factorised on the
-        nested-dissection tree (:mod:`qsgran.rigid.frontal`; several times faster
+        nested-dissection tree (:mod:`qsgran.network.frontal`; several times faster
         than Clarabel on large packings): the semismooth Newton method of
         :mod:`qsgran.rigid.newton` for ``min-norm`` and the interior point method
         of :mod:`qsgran.rigid.ipm` for ``load-factor``. Clarabel is used if they

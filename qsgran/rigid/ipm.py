@@ -14,7 +14,7 @@ system with Nesterov-Todd scaling W (W z = W^{-1} u = l, per cone), reduced to
 
 whose block M = B W^2 B^T has the sparsity of the stiffness matrix; it is
 assembled on a fixed sparsity (:class:`qsgran.rigid.assembly.BlockGram`) and
-factorised by :class:`qsgran.rigid.frontal.FrontalCholesky` (or SuperLU when
+factorised by :class:`qsgran.network.frontal.FrontalCholesky` (or SuperLU when
 small), once per iteration for Mehrotra's predictor and corrector (Vandenberghe,
 "The CVXOPT linear and quadratic cone program solvers", 2010, sections 1-4;
 Nesterov & Todd, SIAM J. Optim. 8, 324, 1998) and for up to CORRECTORS

@@ -17,7 +17,7 @@ second-order cone, Hayashi, Yamashita & Fukushima, SIAM J. Optim. 15, 593,
 2005). An Armijo line search on phi makes it global. The generalised Hessian
 A J A^T, with the sparsity of the stiffness matrix, is assembled on a fixed
 sparsity (:class:`qsgran.rigid.assembly.BlockGram`) and factorised by
-:class:`qsgran.rigid.frontal.FrontalCholesky`; later iterations first try
+:class:`qsgran.network.frontal.FrontalCholesky`; later iterations first try
 conjugate gradients preconditioned by the last factorisation (inexact Newton
 steps, :func:`_direction`), which trade the local quadratic rate for a linear
 one (about FORCING per iteration) at a fraction of the cost: on the N = 4000

@@ -52,7 +52,7 @@ class AdmissibleSet:
         The column map of G when built from a packing (see :func:`admissible_set`).
     geometry : (ndarray (n_kept, d), ndarray (d,)), optional
         Fractional positions in [0, 1) of the kept grains and the cell widths,
-        for the nested-dissection ordering of :mod:`qsgran.rigid.frontal`.
+        for the nested-dissection ordering of :mod:`qsgran.network.frontal`.
     """
 
     rigidity: sp.csr_matrix

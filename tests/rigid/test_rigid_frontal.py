@@ -12,7 +12,7 @@ import scipy.sparse as sp
 
 from qsgran.errors import InputError, SolverError
 from qsgran.rigid.assembly import BlockGram, grain_groups
-from qsgran.rigid.frontal import FrontalCholesky, contiguous_runs, extend_add
+from qsgran.network.frontal import FrontalCholesky, contiguous_runs, extend_add
 from qsgran.rigid.newton import conjugate_gradients
 from softspheres import soft_problem
 

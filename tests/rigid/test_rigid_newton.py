@@ -14,7 +14,7 @@ import scipy.sparse.linalg as spla
 from qsgran.errors import InfeasibleError
 from qsgran import io
 from qsgran.rigid import AdmissibleSet, assembly, ipm, load_factor, newton, solve
-from qsgran.rigid.frontal import FrontalCholesky
+from qsgran.network.frontal import FrontalCholesky
 from qsgran.voigt import from_voigt
 from rigid_checks import assert_admissible, assert_flow_rule
 from softspheres import soft_problem

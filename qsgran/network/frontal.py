@@ -2,7 +2,8 @@
 
 The Newton systems of :mod:`qsgran.rigid.newton` and :mod:`qsgran.rigid.ipm`,
 H = A J A^T + delta I with A = G^T, couple a grain only to the grains it
-touches, like the stiffness matrix. They are factorised H = R^T R by the
+touches, like the stiffness matrix (whose grain block
+:mod:`qsgran.network.condensation` factorises the same way). They are factorised H = R^T R by the
 multifrontal method (Duff & Reid, ACM TOMS 9, 302, 1983) on the
 nested-dissection tree of :func:`qsgran.network.elimination.dissection_plan`,
 walked by :func:`qsgran.network.elimination.front_walk`
@@ -28,7 +29,7 @@ from scipy.linalg.blas import dgemm, dsyrk, dtrsm
 from scipy.linalg.lapack import dpotrf
 
 from ..errors import InputError, SolverError
-from ..network.elimination import dissection_plan, front_walk
+from .elimination import dissection_plan, front_walk
 
 
 class FrontalCholesky:
@@ -217,7 +218,7 @@ def _eliminate(MV, MBB):
         return MBB
     R, info = dpotrf(MV[:, :nv], lower=0, clean=0, overwrite_a=1)
     if info != 0:
-        raise SolverError("Newton system: a pivot block is not positive definite")
+        raise SolverError("matrix: a pivot block is not positive definite")
     if not np.may_share_memory(R, MV):          # LAPACK worked on a copy: keep the factor in the arena
         MV[:, :nv] = R
     if MBB.shape[0] == 0:
