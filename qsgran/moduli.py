@@ -188,7 +188,7 @@ def network_moduli(net, geometric=True, sliding=None, tol=1e-9, lever="surface")
     packing, law, dofs = net.packing, net.law, net.dofs
     K = network_stiffness(net, geometric, sliding, lever)
     V = packing.cell.volume
-    condensed = condense(K, dofs, packing)
+    condensed = condense(K, net)
     C, mechanisms = _clean(condensed.S / V, tol)
     C_aff = K[dofs.strain][:, dofs.strain].toarray() / V
     c, f = backbone_forces(net)
@@ -354,7 +354,7 @@ def network_response(net, strain=None, stress=None, geometric=True, sliding=None
     if (strain is None) == (stress is None):
         raise InputError("strain, stress: give exactly one of the two increments")
     if condensation is None:
-        condensation = condense(network_stiffness(net, geometric, sliding, lever), net.dofs, net.packing)
+        condensation = condense(network_stiffness(net, geometric, sliding, lever), net)
     q = condensation.strain_increment(strain) if stress is None else condensation.stress_increment(stress)
     u, w, e = net.dofs.unpack(q)
     stress_increment = (condensation.K @ q)[net.dofs.strain] / condensation.volume

@@ -38,11 +38,12 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import InputError, SolverError
-from .counts import grain_dof_table
+from .counts import grain_dof_table, trivial_modes
 from .frontal import FrontalCholesky
 from .frontal_lu import FrontalLU
 
 REGULARISATION = 1e-10
+SYMMETRY_TOL = 1e-12        # |A - A^T| <= this max|A|: A is symmetric (Cholesky, no refinement)
 BACKWARD_TOL = 1e-14        # normwise backward error of the refined solves (~100 round-offs)
 REFINE_ITER = 30
 METHODS = ("auto", "lu")
@@ -60,6 +61,12 @@ class GrainSolver:
     method : {"auto", "lu"}
         "auto": Cholesky of the symmetric part with refinement, LU if that fails;
         "lu": LU fronts at once.
+    floppy : int
+        Known floppy modes of A other than the global translations (the spins of
+        two-contact spheres, :func:`~qsgran.network.counts.trivial_modes`). On them
+        the springs vanish and A_s is only eps, while the antisymmetric geometric
+        terms are not zero: |A_s^{-1} (A - A_s)| >> 1 and the refinement cannot
+        converge, so "auto" takes LU fronts at once when A is not symmetric.
 
     Attributes
     ----------
@@ -67,7 +74,7 @@ class GrainSolver:
         "cholesky" (symmetric A), "refined cholesky" or "lu": what the solves use.
     """
 
-    def __init__(self, A, dofs, packing, method="auto"):
+    def __init__(self, A, dofs, packing, method="auto", floppy=0):
         if method not in METHODS:
             raise InputError(f"method: expected 'auto' or 'lu', got {method!r}")
         self.A = sp.csr_matrix(A)
@@ -75,10 +82,11 @@ class GrainSolver:
                       packing.cell.widths())
         self._norm = float(abs(self.A).sum(axis=1).max())
         self._cholesky, self._lu = None, None
-        if method == "lu":
+        sym = (0.5 * (self.A + self.A.T)).tocsr()
+        symmetric = abs(self.A - sym).max() <= SYMMETRY_TOL * abs(self.A).max()
+        if method == "lu" or (floppy and not symmetric):
             self._factor_lu()
             return
-        sym = (0.5 * (self.A + self.A.T)).tocsr()
         table, coords, widths = self._args
         try:
             self._cholesky = FrontalCholesky(sym, list(table), np.zeros(0, dtype=np.int64), coords, widths)
@@ -86,7 +94,6 @@ class GrainSolver:
         except SolverError:
             self._factor_lu()
             return
-        symmetric = abs(self.A - sym).max() <= 1e-12 * abs(self.A).max()
         self.method = "cholesky" if symmetric else "refined cholesky"
 
     def _factor_lu(self):
@@ -174,17 +181,16 @@ class Condensation:
         return value
 
 
-def condensation(K, dofs, packing, method="auto"):
+def condensation(K, net, method="auto"):
     """Factorise K_uu + eps I once and condense K on the cell strain.
 
     Parameters
     ----------
     K : sparse matrix (N_f, N_f)
-        On the columns of ``dofs`` (grain dofs first, then the strain).
-    dofs : DofMap
-        With the cell strain columns.
-    packing : Packing
-        Positions of the kept grains, for the nested-dissection ordering.
+        On the columns of the network's dofs (grain dofs first, then the strain).
+    net : Network
+        With the cell strain columns; its packing gives the positions of the
+        kept grains (nested-dissection ordering), its contacts the floppy spins.
     method : {"auto", "lu"}
         See :class:`GrainSolver`.
 
@@ -197,6 +203,7 @@ def condensation(K, dofs, packing, method="auto"):
     SolverError
         If K_uu + eps I is singular to working precision.
     """
+    dofs, packing = net.dofs, net.packing
     if not dofs.cell:
         raise InputError("dofs: the condensation needs the cell strain columns; build the network with cell=True")
     K = sp.csr_matrix(K)
@@ -209,6 +216,7 @@ def condensation(K, dofs, packing, method="auto"):
     eps = REGULARISATION * (diag.max() if n_in and diag.max() > 0 else 1.0)
     if n_in == 0:
         return Condensation(K, dofs, packing.cell.volume, Kee, np.zeros((0, nv)), eps, None)
-    solver = GrainSolver(Kuu + eps * sp.eye(n_in), dofs, packing, method)
+    spins = trivial_modes(packing, net.contacts, dofs)["spins"]
+    solver = GrainSolver(Kuu + eps * sp.eye(n_in), dofs, packing, method, floppy=spins)
     X = solver.solve(Kue.toarray())
     return Condensation(K, dofs, packing.cell.volume, Kee - Keu @ X, X, eps, solver)

@@ -78,3 +78,14 @@ def test_bad_input_and_singular_matrix(grain_block):
         FrontalLU(A, table, coords, widths).solve(np.ones(A.shape[0] + 1))
     with pytest.raises(SolverError, match="singular"):
         FrontalLU(sp.csr_matrix(A.shape), table, coords, widths)
+
+
+def test_floppy_spins_of_a_nonsymmetric_matrix_take_lu_at_once(grain_block):
+    """With known floppy modes (spins) the refinement cannot converge: LU fronts, and SuperLU's solution."""
+    A, dofs, p = grain_block
+    b = np.random.default_rng(5).normal(size=A.shape[0])
+    solver = GrainSolver(A, dofs, p, floppy=2)
+    assert solver.method == "lu"
+    ref = spla.splu(A.tocsc()).solve(b)
+    assert np.abs(solver.solve(b) - ref).max() <= 1e-10 * np.abs(ref).max()
+    assert GrainSolver((0.5 * (A + A.T)).tocsr(), dofs, p, floppy=2).method == "cholesky"
