@@ -205,7 +205,7 @@ def condensation(K, net, method="auto"):
     """
     dofs, packing = net.dofs, net.packing
     if not dofs.cell:
-        raise InputError("dofs: the condensation needs the cell strain columns; build the network with cell=True")
+        raise InputError("net: the condensation needs the cell strain columns; build the network with cell=True")
     K = sp.csr_matrix(K)
     n_in, nv = dofs.strain.start, dofs.n_strain
     if K.shape != (dofs.n_dof, dofs.n_dof):
