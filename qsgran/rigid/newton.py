@@ -32,11 +32,8 @@ import numpy as np
 from ..errors import SolverError
 from .assembly import BlockGram, linear_solver
 
-MAX_ITER = 60
-STALL = 20                   # give up when the residual has not halved in this many iterations
-# (a DEM state D, N = 500, mu = 0.3: the residual stays near 1e-2 for ~15 iterations of short
-# line-search steps, then converges at iteration 39 with 17 factorisations; with 10 the solve
-# fell back on Clarabel)
+MAX_ITER = 40
+STALL = 10                   # give up when the residual has not halved in this many iterations
 PCG_ITER = 12                # conjugate gradient iterations tried with the previous factorisation
 FORCING = 0.1                # inexact Newton steps: |H s + g| <= FORCING |g|
 
