@@ -24,8 +24,11 @@ Functions::
         terms, equal to the finite-difference Jacobian of the DEM's forces;
         stiffness_matrix(packing, contacts, law, ...) -> (K, DofMap) builds and assembles.
 
-The elastic tensor and load increments are in :mod:`qsgran.moduli`; the nested-dissection
-block elimination (Schur complements, Sylvester inertia) is :mod:`qsgran.network.elimination`.
+The elastic tensor and load increments are in :mod:`qsgran.moduli`, on the static
+condensation of :mod:`qsgran.network.condensation` (K_uu factorised once, reused by every
+increment); the nested-dissection block elimination (Schur complements, Sylvester inertia)
+is :mod:`qsgran.network.elimination`, and the factorisations kept for solves are
+:mod:`qsgran.network.frontal` (Cholesky) and :mod:`qsgran.network.frontal_lu` (LU).
 """
 from .build import Network, build
 from .counts import Counts, count, network_counts
