@@ -36,7 +36,7 @@ import numpy as np
 
 from qsgran import io
 from qsgran.dem import CellControl, Criterion
-from qsgran.moduli import response
+from qsgran.moduli import elastic_tensor, response
 from qsgran.network import VOIGT
 from qsgran.procedures.loading import IsotropicCycle, Oedometric, Stepwise, Triaxial, run_path
 from qsgran.procedures.loading.driver import start_simulation
@@ -76,10 +76,11 @@ def cauchy_tangent(sim):
     sigma0 = np.einsum("ca,cb->ab", forces.vectors(contacts), contacts.branch) / V
     nv = len(VOIGT[d])
     T = np.zeros((nv, nv))
+    moduli = elastic_tensor(p, contacts, sim.law, forces, frictional=True)  # one factorisation for the six
     for k in range(nv):
         de = np.eye(nv)[k]
         e = strain_matrix(de, d)
-        r = response(p, contacts, sim.law, forces=forces, strain=de, frictional=True)
+        r = response(p, contacts, sim.law, forces=forces, strain=de, frictional=True, moduli=moduli)
         dr = -contacts.branch @ e.T + r.u[contacts.ij[:, 1]] - r.u[contacts.ij[:, 0]]
         T[:, k] = r.stress + voigt(np.einsum("ca,cb->ab", forces.vectors(contacts), dr) / V + sigma0 * np.trace(e))
     return T
