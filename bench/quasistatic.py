@@ -94,16 +94,16 @@ def state_file(args, state):
 
 
 def run(path, source, tag, args, **kwargs):
-    """run_path on ``source`` with its checkpoint bench/work/qs_<tag>.h5, resumed if present."""
-    output = os.path.join(WORK, f"qs_{tag}.h5")
+    """run_path on ``source`` with its checkpoint bench/work/qs_<tag>_n<N>_seed<s>.h5, resumed if present."""
+    output = os.path.join(WORK, f"qs_{tag}_n{args.state_n}_seed{args.seed}.h5")
     resume = output if os.path.exists(output) else None
     return run_path(path, source=source, output=output, resume=resume, progress=not args.quiet,
                     checkpoint_every=100_000, **kwargs)
 
 
-def tight_base(source, mu, tag):
+def tight_base(source, mu, tag, args):
     """The state re-equilibrated at sigma = P I with the tight criterion (and friction ``mu``), saved once."""
-    out = os.path.join(WORK, f"qs_base_{tag}.h5")
+    out = os.path.join(WORK, f"qs_base_{tag}_n{args.state_n}_seed{args.seed}.h5")
     if os.path.exists(out):
         return out
     sim = start_simulation(io.load(source), source)
@@ -122,7 +122,7 @@ def elastic(args):
     for state in args.states:
         for mu in (0.3, 1e9):
             tag = f"{state}_mu{mu:g}"
-            base = tight_base(state_file(args, state), mu, tag)
+            base = tight_base(state_file(args, state), mu, tag, args)
             T = cauchy_tangent(start_simulation(io.load(base), base))
             for x in args.dqs:
                 ends = []
