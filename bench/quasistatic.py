@@ -25,7 +25,7 @@ bench/figures/), on DEM states made by bench/assembling.py (N = 4000, glass at
   10 kPa - 10 MPa - 10 kPa): Phi, z*, x0, B, G at each level, up and down.
 
 Every path runs with qsgran.procedures.loading.run_path, checkpointed in
-bench/work/qs_<study>_<state>_<variant>.h5 and resumed from there when interrupted.
+bench/work/qs_<study>_<state>_<variant>_n<N>_seed<s>.h5 and resumed from there when interrupted.
 
 Usage: python bench/quasistatic.py --study {elastic,inertia,moderate,oedometric,cycle} [--states A D] [...]
 """
