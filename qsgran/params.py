@@ -68,7 +68,13 @@ class Params:
     kt_over_kn : float or None
         K_T/K_N for the linear law (default: the Mindlin ratio at nu).
     zeta : float
-        Normal viscous damping level zeta = alpha_N / alpha_N^c, >= 0.
+        Normal viscous damping level zeta = alpha_N / alpha_N^c, >= 0: the viscous
+        normal force -2 zeta sqrt(m* K_N) dV_N (seed, "viscous dissipation"; AR I use
+        zeta close to 1 when assembling).
+    zeta_t : float
+        Tangential damping level, >= 0: the viscous tangential force
+        -2 zeta_t sqrt(m* K_T) dV_T (:class:`qsgran.laws.ViscousDamping`; default 0,
+        none).
     inertia : float
         Upper bound on the inertia number I during compression, > 0.
     law : {"hertz", "linear"}
@@ -87,6 +93,7 @@ class Params:
     nu: float = 0.3
     kt_over_kn: float | None = None
     zeta: float = 0.98
+    zeta_t: float = 0.0
     inertia: float = 1e-4
     law: str = "hertz"
     d: int = 3
@@ -95,6 +102,7 @@ class Params:
         positive(self.kappa, "kappa")
         positive(self.mu, "mu", allow_zero=True, allow_inf=True)
         positive(self.zeta, "zeta", allow_zero=True)
+        positive(self.zeta_t, "zeta_t", allow_zero=True)
         positive(self.inertia, "inertia (I)")
         dimension(self.d)
         if self.law not in ("hertz", "linear"):
@@ -112,9 +120,10 @@ class Params:
         """The contact law in reduced units (a = 1, P = 1, m = 1)."""
         mu = self.mu if mu is None else mu
         if self.law == "hertz":
-            return from_name("hertz-mindlin", e_tilde=self.kappa ** 1.5, nu=self.nu, mu=mu, zeta=self.zeta)
+            return from_name("hertz-mindlin", e_tilde=self.kappa ** 1.5, nu=self.nu, mu=mu, zeta=self.zeta,
+                             zeta_t=self.zeta_t)
         return from_name("linear-linear", kn=self.kappa, nu=self.nu, kt_over_kn=self.kt_over_kn, mu=mu,
-                         zeta=self.zeta)
+                         zeta=self.zeta, zeta_t=self.zeta_t)
 
     def replace(self, **changes):
         """A copy with some fields changed."""

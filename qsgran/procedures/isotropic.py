@@ -24,8 +24,20 @@ shear by 10-15 % into much denser, partly ordered states (Phi 0.76-0.79 against
 control the mean stress with a homothetic cell (a frictionless packing creeps
 under any deviatoric mismatch, and carries the mismatch it ends with into the
 frictional stage, whose servo then strains the cell and mobilises friction),
-frictional stages each diagonal component; the shear strain rates are zero. The
-gas-phase cap is max(1e-3, I).
+frictional stages each diagonal component; the shear strain rates are zero.
+
+The ingredients of the dynamics are recorded options of the recipe, each defaulting
+to the behaviour the tables of README were made with (issue #14's experiments on
+them are bench/ingredients.py): the gas-phase cap :attr:`Recipe.inertia_gas`
+(default max(1e-3, I), while the pressure has not yet reached
+:attr:`Recipe.pressure_gas` = 0.05 P; the seed asks I <= 1e-4 "until equilibrium",
+which ``inertia_gas`` = I applies from the gas on), the damping levels zeta and
+zeta_t (:class:`qsgran.params.Params`), the force that bounds the Coulomb condition
+(:attr:`Recipe.coulomb_on`, elastic F_N^e or total F_N with its viscous part: the
+seed lists both choices), the rescale of F_T when K_T decreases
+(:attr:`Recipe.rescale`; Elata & Berryman, Mech. Mater. 24, 229, 1996; AR I), the
+time-step growth while the contacts are soft (:attr:`Recipe.dt_growth`) and the
+stress control (:attr:`Recipe.stress_control`).
 
 A frictionless compression is dynamic (I capped) until the mean pressure first
 reaches 0.9 P ("approach"); its equilibrium is then found by minimising the
@@ -58,6 +70,7 @@ from ..packing import draw_diameters, granular_gas
 from ..dem.control import CellControl
 from ..dem.engine import Simulation
 from ..dem.integrator import FIRE_ARM
+from ..laws import Coulomb
 
 PROCEDURES = {"A": [("compress", "mu0"), ("compress", "mu")],
               "B": [("compress", "mu0"), ("compress", "mu")],
@@ -67,6 +80,8 @@ DEFAULT_MU0 = {"A": 0.0, "B": 0.02, "C": 0.0, "D": None}
 RELAX = (100.0, 30.0, 10.0, 3.0, 1.0)  # pressure ladder of the frictionless relaxation, in units of P
 APPROACH_CHUNK = 1000  # the approach stage tests its end at multiples of this step number (resumable)
 STRESS_CONTROLS = ("full", "diagonal")  # Recipe.stress_control
+COULOMB_ON = ("elastic", "total")  # Recipe.coulomb_on, as qsgran.laws.Coulomb.on
+INERTIA_GAS = 1e-3  # the gas-phase cap when Recipe.inertia_gas is None: max(INERTIA_GAS, I)
 DT_GROWTH = 3.0  # compressions: dt up to 3x the nominal step while the contacts are soft (Simulation.dt_growth)
 
 
@@ -98,6 +113,21 @@ class Recipe:
     stress_control : {"full", "diagonal"}
         All stress components controlled (default), or the normal ones only
         (module docstring).
+    inertia_gas : float, optional
+        Bound on I while the packing is a gas (:class:`qsgran.dem.control.CellControl`);
+        default max(1e-3, I). ``inertia_gas`` = I caps I at the requested value throughout,
+        the seed's "request I <= 1e-4, until equilibrium".
+    pressure_gas : float
+        Fraction of P that ends the gas phase, 0 <= pressure_gas < 1 (0.05).
+    coulomb_on : {"elastic", "total"}
+        |F_T| <= mu F_N^e (default) or mu F_N with the viscous normal force
+        (:class:`qsgran.laws.Coulomb`; the seed, "viscous dissipation", names both).
+    rescale : bool
+        Rescale the elastic F_T by K_T(new)/K_T(old) when K_T decreases (default True).
+    dt_growth : float
+        Compressions let dt grow up to this multiple (>= 1) of the nominal step while the
+        contacts are soft (:attr:`qsgran.dem.engine.Simulation.dt_growth`; default
+        :data:`DT_GROWTH`); 1 keeps the nominal step.
     """
 
     procedure: str
@@ -110,6 +140,11 @@ class Recipe:
     agitation_time: float = 20.0
     relax: tuple = RELAX
     stress_control: str = "full"
+    inertia_gas: float | None = None
+    pressure_gas: float = 0.05
+    coulomb_on: str = "elastic"
+    rescale: bool = True
+    dt_growth: float = DT_GROWTH
 
     def __post_init__(self):
         if self.stress_control not in STRESS_CONTROLS:
@@ -128,6 +163,20 @@ class Recipe:
         if relax and (relax[-1] != 1.0 or any(b >= a for a, b in zip(relax, relax[1:]))):
             raise InputError(f"relax: pressure levels must decrease and end at 1 (the target P), got {relax}")
         object.__setattr__(self, "relax", relax)
+        self._check_ingredients()
+
+    def _check_ingredients(self):
+        """Validate the options of the dynamics (class docstring)."""
+        if self.inertia_gas is not None:
+            positive(self.inertia_gas, "inertia_gas")
+        if not 0.0 <= positive(self.pressure_gas, "pressure_gas", allow_zero=True) < 1.0:
+            raise InputError(f"pressure_gas: a fraction of P in [0, 1), got {self.pressure_gas}")
+        if self.coulomb_on not in COULOMB_ON:
+            raise InputError(f"coulomb_on: expected one of {COULOMB_ON}, got {self.coulomb_on!r}")
+        if not isinstance(self.rescale, (bool, np.bool_)):
+            raise InputError(f"rescale: expected True or False, got {self.rescale!r}")
+        if positive(self.dt_growth, "dt_growth") < 1.0:
+            raise InputError(f"dt_growth: a multiple >= 1 of the nominal step, got {self.dt_growth}")
 
     def stages(self):
         """The stages of the procedure: (kind, friction or pressure level) pairs.
@@ -158,12 +207,24 @@ class Recipe:
             return self.polydispersity
         return 1.0 if self.params.d == 3 else 1.4
 
+    def gas_cap(self):
+        """The bound on I in the gas phase: :attr:`inertia_gas`, by default max(1e-3, I)."""
+        return max(INERTIA_GAS, self.params.inertia) if self.inertia_gas is None else float(self.inertia_gas)
+
+    def law(self, mu, damped=True):
+        """The contact law of a stage at friction ``mu``: the parameters' law with :attr:`coulomb_on` and
+        :attr:`rescale`; ``damped=False`` without viscous forces (zeta = zeta_t = 0, C's agitation)."""
+        params = self.params if damped else self.params.replace(zeta=0.0, zeta_t=0.0)
+        law = params.contact_law(mu)
+        return replace(law, friction=Coulomb(law.friction.mu, self.coulomb_on), rescale=bool(self.rescale))
+
     def to_dict(self):
         """Attributes of the prepared file."""
         return {"procedure": self.procedure, "mu0": self.friction("mu0"), "polydispersity": self.ratio(),
                 "phi0": self.phi0, "dilation": self.dilation, "agitation_speed": self.agitation_speed,
                 "agitation_time": self.agitation_time, "relax": list(self.relax), "stress_control": self.stress_control,
-                "params": self.params.to_dict()}
+                "inertia_gas": self.gas_cap(), "pressure_gas": self.pressure_gas, "coulomb_on": self.coulomb_on,
+                "rescale": bool(self.rescale), "dt_growth": self.dt_growth, "params": self.params.to_dict()}
 
     def control(self, pressure, d, frictionless, shape=True):
         """The isotropic CellControl of a stage at ``pressure``: full when :attr:`stress_control` is and
@@ -171,7 +232,7 @@ class Recipe:
         full = self.stress_control == "full" and shape
         control = CellControl.isotropic(pressure, d, components="all" if full else "diagonal",
                                         inertia=self.params.inertia, coupled=frictionless and not full)
-        return replace(control, inertia_gas=max(control.inertia_gas, self.params.inertia))
+        return replace(control, inertia_gas=self.gas_cap(), pressure_gas=self.pressure_gas)
 
 
 def initial_simulation(recipe, n, seed):
@@ -184,7 +245,7 @@ def initial_simulation(recipe, n, seed):
     diameters = diameters / diameters.mean()
     gas = granular_gas(int(n), d, recipe.phi0, diameters, seed=seed)
     control = recipe.control(1.0, d, frictionless=False)
-    return Simulation(gas, recipe.params.contact_law(recipe.friction("mu0")), control)
+    return Simulation(gas, recipe.law(recipe.friction("mu0")), control)
 
 
 def agitate(sim, recipe, seed):
@@ -195,7 +256,7 @@ def agitate(sim, recipe, seed):
     v = rng.normal(0.0, recipe.agitation_speed / np.sqrt(d), (sim.packing.n, d))
     sim.velocities = v - v.mean(axis=0)
     sim.spins = np.zeros_like(sim.spins)
-    sim.law = recipe.params.replace(zeta=0.0).contact_law(0.0)
+    sim.law = recipe.law(0.0, damped=False)
     sim.control = CellControl.fixed(d)
     sim.settle()
     return int(np.ceil(recipe.agitation_time / sim.dt))
@@ -213,11 +274,11 @@ def run_stage(sim, recipe, stage, steps, seed, checkpoint=None, checkpoint_every
         sim.is_dense = False  # a gas again: the pressure average restarts
         return report
     pressure, mu = (which, 0.0) if kind == "relax" else (1.0, recipe.friction(which))
-    sim.law = recipe.params.contact_law(mu)
+    sim.law = recipe.law(mu)
     # frictionless: a homothetic cell until the last relaxation level (module docstring)
     shape = not (mu == 0.0 and (kind == "approach" or (kind == "relax" and which != recipe.relax[-1])))
     sim.control = recipe.control(pressure, sim.d, frictionless=mu == 0.0, shape=shape)
-    sim.dt_growth = DT_GROWTH
+    sim.dt_growth = recipe.dt_growth
     if kind == "approach":
         return approach(sim, steps, **saving)
     if kind == "relax" and not sim.fire_armed:  # a resumed stage keeps its FIRE state
