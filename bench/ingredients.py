@@ -23,6 +23,9 @@ Rows, in the order run (cheapest meaningful first; ``--rows`` picks a subset):
 * ``no_rescale``: no rescale of F_T when K_T decreases;
 * ``zeta_0.5``: normal damping level 0.5 instead of 0.98;
 * ``diagonal``: normal stress components controlled only (default all);
+* ``servo_16``: a 4x slower stress servo (n_c = 16 sound-crossing times, default 4);
+* ``agitation_time_100``: C only, its frictionless agitation 5x longer (100 time
+  units sqrt(m/(aP)), default 20);
 * ``dt_nominal``: the nominal time step throughout (default up to 3x while the
   contacts are soft), the slowest row.
 
@@ -56,7 +59,9 @@ ANALYSIS = {"force_tol_1e-3": {"force_tol": 1e-3}, "force_tol_1e-2": {"force_tol
 PREPARATION = {"gas_cap_1e-4": {"inertia_gas": 1e-4}, "coulomb_total": {"coulomb_on": "total"},
                "zeta_t_0.98": {"params": {"zeta_t": 0.98}}, "no_rescale": {"rescale": False},
                "zeta_0.5": {"params": {"zeta": 0.5}}, "diagonal": {"stress_control": "diagonal"},
+               "servo_16": {"servo_periods": 16.0}, "agitation_time_100": {"agitation_time": 100.0},
                "dt_nominal": {"dt_growth": 1.0}}  # rows re-running the preparation: Recipe (and Params) options
+C_ONLY = ("agitation_time_100",)  # rows of C's agitation: D has none
 ROWS = ("baseline", *ANALYSIS, *PREPARATION)
 COLUMNS = assembling.COLUMNS
 
@@ -129,6 +134,7 @@ def prepared(state, seed, row, args):
 
 def one(row, state, seed, args):
     """The result row of one (row, state, seed), or None if its run is unfinished."""
+    print(f"== row {row}, state {state}, seed {seed}, N = {args.n}", flush=True)
     done = baseline(state, seed, args) if row == "baseline" or row in ANALYSIS else prepared(state, seed, row, args)
     if done is None:
         return None
@@ -166,7 +172,7 @@ def main():
     rows = ["baseline", *[r for r in args.rows if r != "baseline"]]  # the shifts need the baseline
     for row in rows:
         for state in args.states:
-            for seed in args.seeds:
+            for seed in args.seeds if not (row in C_ONLY and state == "D") else ():
                 result = one(row, state, seed, args)
                 (results.append(result) if result else missing.append({"row": row, "state": state, "seed": seed}))
     out = {"n": args.n, "inertia": args.inertia, "material": "glass E = 70 GPa, nu = 0.3", "pressure_pa": 10e3,

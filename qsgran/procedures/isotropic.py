@@ -36,8 +36,9 @@ zeta_t (:class:`qsgran.params.Params`), the force that bounds the Coulomb condit
 (:attr:`Recipe.coulomb_on`, elastic F_N^e or total F_N with its viscous part: the
 seed lists both choices), the rescale of F_T when K_T decreases
 (:attr:`Recipe.rescale`; Elata & Berryman, Mech. Mater. 24, 229, 1996; AR I), the
-time-step growth while the contacts are soft (:attr:`Recipe.dt_growth`) and the
-stress control (:attr:`Recipe.stress_control`).
+time-step growth while the contacts are soft (:attr:`Recipe.dt_growth`), the
+servo's relaxation time (:attr:`Recipe.servo_periods`) and the stress control
+(:attr:`Recipe.stress_control`).
 
 A frictionless compression is dynamic (I capped) until the mean pressure first
 reaches 0.9 P ("approach"); its equilibrium is then found by minimising the
@@ -82,6 +83,7 @@ APPROACH_CHUNK = 1000  # the approach stage tests its end at multiples of this s
 STRESS_CONTROLS = ("full", "diagonal")  # Recipe.stress_control
 COULOMB_ON = ("elastic", "total")  # Recipe.coulomb_on, as qsgran.laws.Coulomb.on
 INERTIA_GAS = 1e-3  # the gas-phase cap when Recipe.inertia_gas is None: max(INERTIA_GAS, I)
+SERVO_PERIODS = 4.0  # Recipe.servo_periods, CellControl's default
 DT_GROWTH = 3.0  # compressions: dt up to 3x the nominal step while the contacts are soft (Simulation.dt_growth)
 
 
@@ -128,6 +130,9 @@ class Recipe:
         Compressions let dt grow up to this multiple (>= 1) of the nominal step while the
         contacts are soft (:attr:`qsgran.dem.engine.Simulation.dt_growth`; default
         :data:`DT_GROWTH`); 1 keeps the nominal step.
+    servo_periods : float
+        n_c, the stress servo's relaxation time in sound-crossing times of the cell
+        (:class:`qsgran.dem.control.CellControl`; default 4).
     """
 
     procedure: str
@@ -145,6 +150,7 @@ class Recipe:
     coulomb_on: str = "elastic"
     rescale: bool = True
     dt_growth: float = DT_GROWTH
+    servo_periods: float = SERVO_PERIODS
 
     def __post_init__(self):
         if self.stress_control not in STRESS_CONTROLS:
@@ -175,6 +181,7 @@ class Recipe:
             raise InputError(f"coulomb_on: expected one of {COULOMB_ON}, got {self.coulomb_on!r}")
         if not isinstance(self.rescale, (bool, np.bool_)):
             raise InputError(f"rescale: expected True or False, got {self.rescale!r}")
+        positive(self.servo_periods, "servo_periods")
         if positive(self.dt_growth, "dt_growth") < 1.0:
             raise InputError(f"dt_growth: a multiple >= 1 of the nominal step, got {self.dt_growth}")
 
@@ -224,7 +231,8 @@ class Recipe:
                 "phi0": self.phi0, "dilation": self.dilation, "agitation_speed": self.agitation_speed,
                 "agitation_time": self.agitation_time, "relax": list(self.relax), "stress_control": self.stress_control,
                 "inertia_gas": self.gas_cap(), "pressure_gas": self.pressure_gas, "coulomb_on": self.coulomb_on,
-                "rescale": bool(self.rescale), "dt_growth": self.dt_growth, "params": self.params.to_dict()}
+                "rescale": bool(self.rescale), "dt_growth": self.dt_growth, "servo_periods": self.servo_periods,
+                "params": self.params.to_dict()}
 
     def control(self, pressure, d, frictionless, shape=True):
         """The isotropic CellControl of a stage at ``pressure``: full when :attr:`stress_control` is and
@@ -232,7 +240,8 @@ class Recipe:
         full = self.stress_control == "full" and shape
         control = CellControl.isotropic(pressure, d, components="all" if full else "diagonal",
                                         inertia=self.params.inertia, coupled=frictionless and not full)
-        return replace(control, inertia_gas=self.gas_cap(), pressure_gas=self.pressure_gas)
+        return replace(control, inertia_gas=self.gas_cap(), pressure_gas=self.pressure_gas,
+                       servo_periods=self.servo_periods)
 
 
 def initial_simulation(recipe, n, seed):

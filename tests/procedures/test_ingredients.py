@@ -72,24 +72,26 @@ def test_the_gas_phase_compresses_at_the_recipe_cap(inertia_gas):
 
 def test_every_option_is_recorded_in_the_prepared_file(tmp_path):
     recipe = Recipe("C", soft(zeta_t=0.5, zeta=0.7), inertia_gas=3e-4, pressure_gas=0.1, coulomb_on="total",
-                    rescale=False, dt_growth=2.0)
+                    rescale=False, dt_growth=2.0, servo_periods=8.0)
     out = tmp_path / "c.h5"
     prepare(recipe, N, SEED, 3_000_000, output=out, until=1)  # C's frictionless approach only
     record = io.load(out)
     attrs = record.attrs
     assert (attrs["inertia_gas"], attrs["pressure_gas"], attrs["coulomb_on"], attrs["rescale"],
-            attrs["dt_growth"]) == (3e-4, 0.1, "total", False, 2.0)
+            attrs["dt_growth"], attrs["servo_periods"]) == (3e-4, 0.1, "total", False, 2.0, 8.0)
     assert (attrs["params"]["zeta"], attrs["params"]["zeta_t"]) == (0.7, 0.5)
     law = attrs["law"]
     assert (law["coulomb_on"], law["rescale"], law["zeta"], law["zeta_t"]) == ("total", False, 0.7, 0.5)
     sim = Simulation.from_record(record)  # the checkpoint's control and dt growth, as a resumed run reads them
-    assert (sim.control.inertia_gas, sim.control.pressure_gas, sim.dt_growth) == (3e-4, 0.1, 2.0)
+    assert (sim.control.inertia_gas, sim.control.pressure_gas, sim.control.servo_periods,
+            sim.dt_growth) == (3e-4, 0.1, 8.0, 2.0)
 
 
 def test_the_defaults_are_recorded_as_the_former_behaviour():
     attrs = Recipe("D", soft(inertia=1e-4)).to_dict()
     assert (attrs["inertia_gas"], attrs["pressure_gas"], attrs["coulomb_on"], attrs["rescale"],
-            attrs["dt_growth"], attrs["params"]["zeta_t"]) == (1e-3, 0.05, "elastic", True, 3.0, 0.0)
+            attrs["dt_growth"], attrs["servo_periods"], attrs["params"]["zeta_t"]) == (1e-3, 0.05, "elastic", True,
+                                                                                       3.0, 4.0, 0.0)
     assert Recipe("D", soft(inertia=2e-3)).to_dict()["inertia_gas"] == 2e-3  # max(1e-3, I)
 
 
@@ -104,7 +106,8 @@ def test_the_agitation_of_c_is_undamped_in_both_directions():
                                            ({"pressure_gas": 1.0}, "pressure_gas"),
                                            ({"pressure_gas": -0.1}, "pressure_gas"),
                                            ({"coulomb_on": "viscous"}, "coulomb_on"), ({"rescale": "no"}, "rescale"),
-                                           ({"dt_growth": 0.5}, "dt_growth"), ({"dt_growth": np.inf}, "dt_growth")])
+                                           ({"dt_growth": 0.5}, "dt_growth"), ({"dt_growth": np.inf}, "dt_growth"),
+                                           ({"servo_periods": 0.0}, "servo_periods")])
 def test_bad_ingredients_are_refused_with_their_name(options, name):
     with pytest.raises(InputError, match=name):
         Recipe("D", soft(), **options)
