@@ -11,9 +11,10 @@ Rows, in the order run (cheapest meaningful first; ``--rows`` picks a subset):
 
 * ``baseline``: bench/assembling.py's files {C,D}_n<N>_seed<s>.h5, read back (run
   by bench/assembling.py's own code when missing);
-* ``force_tol_1e-3``, ``force_tol_1e-2``, ``rule_exact``: analysis only, applied to
-  the baseline states (the threshold F_N > force_tol <F_N> deciding which contacts
-  carry force, default 1e-6; the "exact" rattler rule instead of the seed's count);
+* ``force_tol_1e-3``, ``force_tol_1e-2``: analysis only, applied to the baseline
+  states (the threshold F_N > force_tol <F_N> deciding which contacts carry force,
+  default 1e-6). The "exact" rattler rule is no row: with friction it removes the
+  same grains as the seed's count (fewer than 2 carrying contacts).
 * ``gas_cap_1e-4``: I <= 1e-4 from the gas on (the seed: "request I <= 1e-4, until
   equilibrium"; the code's default is I <= 1e-3 until the pressure first reaches
   0.05 P);
@@ -22,10 +23,11 @@ Rows, in the order run (cheapest meaningful first; ``--rows`` picks a subset):
 * ``zeta_t_0.98``: tangential viscous damping at the normal level (default none);
 * ``no_rescale``: no rescale of F_T when K_T decreases;
 * ``zeta_0.5``: normal damping level 0.5 instead of 0.98;
-* ``diagonal``: normal stress components controlled only (default all);
 * ``servo_16``: a 4x slower stress servo (n_c = 16 sound-crossing times, default 4);
 * ``agitation_time_100``: C only, its frictionless agitation 5x longer (100 time
   units sqrt(m/(aP)), default 20);
+* ``diagonal``: normal stress components controlled only (default all); README's
+  N = 4000 table of session 3 was made so and has the same offsets, hence late;
 * ``dt_nominal``: the nominal time step throughout (default up to 3x while the
   contacts are soft), the slowest row.
 
@@ -33,9 +35,10 @@ A D row is a whole preparation from the gas (about 4-16 min at N = 4000 on this
 machine). A C row changes C's own stages (agitation and frictional compression) and
 starts from one frictionless equilibrium per seed, Cstart_n<N>_seed<s>.h5 (the A
 state at the end of its relaxation ladder, computed once and shared by every C row):
-AR I find that state independent of the dynamical parameters, and the C offsets are
-made after it. Checkpointed: one HDF5 per run in --workdir; finished runs are read
-back, interrupted ones resumed; --collect only reads back.
+the seed (after AR I) finds that state "apparently unique", independent of the
+dynamical parameters, and state A, made of it, matches the seed's table (README), so
+C's offsets arise in its own stages. Checkpointed: one HDF5 per run in --workdir;
+finished runs are read back, interrupted ones resumed; --collect only reads back.
 
 Usage: python bench/ingredients.py [--n 4000] [--seeds 0 1 2] [--states D C] [--rows ...] [--collect]
 """
@@ -54,22 +57,21 @@ import assembling  # bench/assembling.py, beside this script: the seed's table a
 import report  # bench/report.py
 import runs  # bench/runs.py
 
-ANALYSIS = {"force_tol_1e-3": {"force_tol": 1e-3}, "force_tol_1e-2": {"force_tol": 1e-2},
-            "rule_exact": {"rule": "exact"}}  # rows applied to the baseline states
+ANALYSIS = {"force_tol_1e-3": {"force_tol": 1e-3}, "force_tol_1e-2": {"force_tol": 1e-2}}  # on the baseline states
 PREPARATION = {"gas_cap_1e-4": {"inertia_gas": 1e-4}, "coulomb_total": {"coulomb_on": "total"},
                "zeta_t_0.98": {"params": {"zeta_t": 0.98}}, "no_rescale": {"rescale": False},
-               "zeta_0.5": {"params": {"zeta": 0.5}}, "diagonal": {"stress_control": "diagonal"},
-               "servo_16": {"servo_periods": 16.0}, "agitation_time_100": {"agitation_time": 100.0},
+               "zeta_0.5": {"params": {"zeta": 0.5}}, "servo_16": {"servo_periods": 16.0},
+               "agitation_time_100": {"agitation_time": 100.0}, "diagonal": {"stress_control": "diagonal"},
                "dt_nominal": {"dt_growth": 1.0}}  # rows re-running the preparation: Recipe (and Params) options
 C_ONLY = ("agitation_time_100",)  # rows of C's agitation: D has none
 ROWS = ("baseline", *ANALYSIS, *PREPARATION)
 COLUMNS = assembling.COLUMNS
 
 
-def describe(sim, force_tol=1e-6, rule="count"):
-    """Phi, z*, x0 (%), x2 (%), Z(2), M1, M2 of an equilibrated state under the given carrying rule."""
+def describe(sim, force_tol=1e-6):
+    """Phi, z*, x0 (%), x2 (%), Z(2), M1, M2 of an equilibrated state, contacts carrying if F_N > force_tol <F_N>."""
     contacts, forces = sim.contacts_and_forces()
-    conn = connectivity(sim.packing, contacts, forces, frictional=True, rule=rule, force_tol=force_tol)
+    conn = connectivity(sim.packing, contacts, forces, frictional=True, force_tol=force_tol)
     stats = force_statistics(forces, mask=conn.carrying, alphas=(2.0,))
     return {"phi": sim.solid_fraction, "z_star": float(conn.z_star), "x0": 100 * float(conn.x0),
             "x2": 100 * float(conn.x2), "Z2": stats.Z[2.0], "M1": stats.M1, "M2": stats.M2, "steps": sim.step,
