@@ -31,8 +31,14 @@ Rows, in the order run (cheapest meaningful first; ``--rows`` picks a subset):
 * ``dt_nominal``: the nominal time step throughout (default up to 3x while the
   contacts are soft), the slowest row.
 
-A D row is a whole preparation from the gas (about 4-16 min at N = 4000 on this
-machine). A C row changes C's own stages (agitation and frictional compression) and
+Cost at N = 4000 (from README's assembling runs, one core, the machine otherwise
+idle: D about 600,000 steps in 4 min, C's own stages 2 min; at N = 500 the gas-cap
+row took 2.6x the baseline D's steps): a D row about 12 min for three seeds, 30 for
+the gas cap; a C row about 7 min, plus 12 once for the three frictionless starts;
+``dt_nominal`` up to 3x. Two core-hours cover the thresholds, then gas_cap_1e-4,
+coulomb_total, zeta_t_0.98 and no_rescale for both states.
+
+A D row is a whole preparation from the gas. A C row changes C's own stages (agitation and frictional compression) and
 starts from one frictionless equilibrium per seed, Cstart_n<N>_seed<s>.h5 (the A
 state at the end of its relaxation ladder, computed once and shared by every C row):
 the seed (after AR I) finds that state "apparently unique", independent of the
