@@ -42,14 +42,22 @@ def former_stage(params, n, steps, seed):
     return sim
 
 
-def test_the_default_recipe_keeps_the_former_trajectory_bit_for_bit():
-    steps = 16_000  # past the end of the gas phase (at ~15,000 steps, Phi ~ 0.56): both caps and contacts act
+STEPS = 16_000  # past the end of the gas phase (at ~15,000 steps, Phi ~ 0.56): both caps and contacts act
+
+
+@pytest.fixture(scope="module")
+def former():
+    """The former D stage of N grains after STEPS steps."""
+    return former_stage(soft(inertia=1e-4), N, STEPS, SEED)
+
+
+def test_the_default_recipe_keeps_the_former_trajectory_bit_for_bit(former):
     recipe = Recipe("D", soft(inertia=1e-4))
     new = initial_simulation(recipe, N, SEED)
     with pytest.raises(ConvergenceError):
-        run_stage(new, recipe, 0, steps, SEED)
-    old = former_stage(recipe.params, N, steps, SEED)
-    assert new.step == old.step == steps and new.is_dense
+        run_stage(new, recipe, 0, STEPS, SEED)
+    old = former
+    assert new.step == old.step == STEPS and new.is_dense
     assert np.array_equal(new.packing.x, old.packing.x)
     assert np.array_equal(new.packing.cell.H, old.packing.cell.H)
     assert np.array_equal(new.velocities, old.velocities)
@@ -117,3 +125,19 @@ def test_bad_ingredients_are_refused_with_their_name(options, name):
 def test_a_bad_tangential_damping_is_refused(value):
     with pytest.raises(InputError, match="zeta_t"):
         soft(zeta_t=value)
+
+
+@pytest.mark.parametrize("options", [{"coulomb_on": "total"}, {"rescale": False}, {"dt_growth": 2.0},
+                                     {"servo_periods": 8.0}, {"pressure_gas": 0.2}, {"inertia_gas": 5e-4},
+                                     {"params": {"zeta_t": 0.5}}, {"params": {"zeta": 0.5}}],
+                         ids=lambda o: next(iter(o.get("params", o))))
+def test_each_ingredient_reaches_the_dynamics(options, former):
+    """Changing one ingredient changes the trajectory of the run compared bit for bit above (so that
+    comparison can fail)."""
+    options = dict(options)
+    params = soft(inertia=1e-4, **options.pop("params", {}))
+    recipe = Recipe("D", params, **options)
+    sim = initial_simulation(recipe, N, SEED)
+    with pytest.raises(ConvergenceError):
+        run_stage(sim, recipe, 0, STEPS, SEED)
+    assert not np.array_equal(sim.packing.x, former.packing.x)
