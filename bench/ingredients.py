@@ -11,8 +11,8 @@ Rows, in the order run (cheapest meaningful first; ``--rows`` picks a subset):
 
 * ``baseline``: bench/assembling.py's files {C,D}_n<N>_seed<s>.h5, read back (run
   by bench/assembling.py's own code when missing);
-* ``force_tol_1e-3``, ``force_tol_1e-2``: analysis only, applied to the baseline
-  states (the threshold F_N > force_tol <F_N> deciding which contacts carry force,
+* ``force_tol_0.001``, ``force_tol_0.01``, ``force_tol_0.1``: analysis only, applied
+  to the baseline states (the threshold F_N > force_tol <F_N> deciding which contacts carry force,
   default 1e-6). The "exact" rattler rule is no row: with friction it removes the
   same grains as the seed's count (fewer than 2 carrying contacts).
 * ``gas_cap_1e-4``: I <= 1e-4 from the gas on (the seed: "request I <= 1e-4, until
@@ -63,7 +63,7 @@ import assembling  # bench/assembling.py, beside this script: the seed's table a
 import report  # bench/report.py
 import runs  # bench/runs.py
 
-ANALYSIS = {"force_tol_1e-3": {"force_tol": 1e-3}, "force_tol_1e-2": {"force_tol": 1e-2}}  # on the baseline states
+ANALYSIS = {f"force_tol_{t:g}": {"force_tol": t} for t in (1e-3, 1e-2, 1e-1)}  # decades, on the baseline states
 PREPARATION = {"gas_cap_1e-4": {"inertia_gas": 1e-4}, "coulomb_total": {"coulomb_on": "total"},
                "zeta_t_0.98": {"params": {"zeta_t": 0.98}}, "no_rescale": {"rescale": False},
                "zeta_0.5": {"params": {"zeta": 0.5}}, "servo_16": {"servo_periods": 16.0},
