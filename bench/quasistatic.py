@@ -149,6 +149,11 @@ def initial_slope(curve, strain):
     return float(np.polyfit(eps[keep] - eps[0], q[keep] - q[0], 1)[0])
 
 
+def window_tag(args):
+    """The slope window in a start path's file name (none for the default 1e-6, whose files came first)."""
+    return "" if args.slope_strain == 1e-6 else f"_w{args.slope_strain:g}"
+
+
 def inertia(args):
     """Initial triaxial slopes of A at decreasing I against the network's E = 1 / S_aa.
 
@@ -163,7 +168,7 @@ def inertia(args):
     rows = [{"inertia": None, "modulus_network": float(1.0 / S[axis, axis])}]
     for value in args.inertias:
         start = Triaxial(strain=args.slope_strain, inertia=value, spacing=args.slope_strain / 40)
-        first, totals = run(start, source, f"inertia_start_A_I{value:g}", args)
+        first, totals = run(start, source, f"inertia_start_A_I{value:g}{window_tag(args)}", args)
         curve = Triaxial(strain=1e-3, inertia=value, spacing=5e-5)
         out, totals_curve = run(curve, source, f"inertia_A_I{value:g}", args)
         rows.append({"inertia": value, "slope": initial_slope(first.curve, args.slope_strain),
@@ -230,7 +235,8 @@ def main():
     args.states = args.states or (["A", "C", "D"] if args.study == "moderate" else ["A", "D"])
     os.makedirs(WORK, exist_ok=True)
     result = {"study": args.study, "state_n": args.state_n, "seed": args.seed, **STUDIES[args.study](args)}
-    report.write(result, f"quasistatic_{args.study}", echo=False)
+    name = f"quasistatic_{args.study}" + (window_tag(args) if args.study == "inertia" else "")
+    report.write(result, name, echo=False)
 
 
 if __name__ == "__main__":
