@@ -35,7 +35,6 @@ import runs  # bench/runs.py
 SEEDS = {500: 6, 1000: 4, 4000: 3, 16000: 2}  # seeds per size: more where the scatter is larger
 PHI_C_OHERN = 0.639  # O'Hern et al., PRE 68, 011306 (2003): monodisperse frictionless spheres, N -> infinity
 COLUMNS = ("phi", "z_star", "x0", "bulk", "shear")
-FIGURES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "figures")
 
 
 def describe(sim):
@@ -79,7 +78,7 @@ def extrapolate(rows, key, omega=1.0):
             "sizes": [int(n) for n, _ in usable]}
 
 
-def figure(rows, fits, path):
+def figure(rows, fits):
     """Each quantity against 1/N: the runs, the mean per size and the fitted line (bench/figures)."""
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, len(COLUMNS), figsize=(3.2 * len(COLUMNS), 3.0))
@@ -95,9 +94,7 @@ def figure(rows, fits, path):
         ax.set_title({"phi": "Phi", "z_star": "z*", "x0": "x0 (%)", "bulk": "B/P", "shear": "G/P"}[key])
     axes[0].axhline(PHI_C_OHERN, color="grey", ls=":", lw=1)
     axes[0].legend()
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    fig.savefig(path, dpi=120)
+    report.save_figure(fig, "finite_size")
 
 
 def main():
@@ -118,7 +115,7 @@ def main():
     fits = {s: {k: extrapolate([r for r in rows if r["state"] == s], k) for k in COLUMNS} for s in args.states}
     fits_sqrt = {s: {k: extrapolate([r for r in rows if r["state"] == s], k, 0.5) for k in COLUMNS}
                  for s in args.states}
-    figure(rows, fits, os.path.join(FIGURES, "finite_size.png"))
+    figure(rows, fits)
     report.write({"inertia": args.inertia, "pressure_pa": 10e3, "mu": 0.3, "phi_c_ohern": PHI_C_OHERN,
                   "runs": rows, "missing": missing, "fits_inverse_n": fits,
                   "fits_inverse_sqrt_n": fits_sqrt}, "finite_size", path=args.output)

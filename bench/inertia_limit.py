@@ -26,7 +26,6 @@ import runs  # bench/runs.py
 
 INERTIAS = (1e-3, 3e-4, 1e-4, 3e-5)
 COLUMNS = ("phi", "z_star", "x0")
-FIGURES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "figures")
 
 
 def state_path(workdir, state, n, inertia, seed):
@@ -65,7 +64,7 @@ def dependence(rows, state, key):
     return out
 
 
-def figure(trends, path):
+def figure(trends):
     """Phi, z*, x0 against I (log axis), mean and standard error per state."""
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, len(COLUMNS), figsize=(3.4 * len(COLUMNS), 3.0))
@@ -78,9 +77,7 @@ def figure(trends, path):
         ax.set_xlabel("I")
         ax.set_title({"phi": "Phi", "z_star": "z*", "x0": "x0 (%)"}[key])
     axes[0].legend()
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    fig.savefig(path, dpi=120)
+    report.save_figure(fig, "inertia_limit")
 
 
 def main():
@@ -100,7 +97,7 @@ def main():
                 row = one(state, inertia, seed, args)
                 (rows.append(row) if row else missing.append({"state": state, "inertia": inertia, "seed": seed}))
     trends = {s: {k: dependence(rows, s, k) for k in COLUMNS} for s in args.states}
-    figure(trends, os.path.join(FIGURES, "inertia_limit.png"))
+    figure(trends)
     report.write({"n": args.n, "pressure_pa": 10e3, "mu": 0.3, "runs": rows, "missing": missing, "trends": trends},
                  "inertia_limit", path=args.output)
 

@@ -39,7 +39,6 @@ import runs  # bench/runs.py
 
 KAPPAS = (1e3, 1e4, 1e5, 1e6)
 CASES = {"hertz3": ("hertz", 3), "linear3": ("linear", 3), "linear2": ("linear", 2)}
-FIGURES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "figures")
 
 
 def one_state(case, mu, kappa, seed, args):
@@ -74,7 +73,7 @@ def force_distance(args):
             "distance": distance, "slope": slope}
 
 
-def figure(rows, series, path):
+def figure(rows, series):
     """z*, h/N*, Phi against kappa per case and friction; the force distance against kappa."""
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 4, figsize=(14, 3.2))
@@ -91,9 +90,7 @@ def figure(rows, series, path):
     if series.get("found"):
         axes[3].loglog(series["kappas"], series["distance"], "o-")
     axes[3].set(xlabel="kappa", title="|F_dem - F_rigid| / |F_rigid|")
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    fig.savefig(path, dpi=120)
+    report.save_figure(fig, "kappa_limit")
 
 
 def main():
@@ -119,7 +116,7 @@ def main():
                     row = one_state(case, mu, kappa, seed, args)
                     (rows.append(row) if row else missing.append({"case": case, "mu": mu, "kappa": kappa,
                                                                   "seed": seed}))
-    figure(rows, series, os.path.join(FIGURES, "kappa_limit.png"))
+    figure(rows, series)
     report.write({"n": args.n, "inertia": args.inertia, "rows": rows, "missing": missing, "series": series},
                  "kappa_limit", path=args.output)
 

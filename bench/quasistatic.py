@@ -1,8 +1,7 @@
 """Quasistatic deformation of states A, C, D (issue 15): the network solver against the DEM's I -> 0 limit.
 
-Studies (--study; each writes bench/results/quasistatic_<study>.json and a figure in
-bench/figures/), on DEM states made by bench/assembling.py (N = 4000, glass at
-10 kPa, mu = 0.3, full stress control; --state-n, --seed choose the files):
+Studies (--study; each writes bench/results/quasistatic_<study>.json), on DEM states
+made by bench/assembling.py (N = 4000, glass at 10 kPa, mu = 0.3, full stress control; --state-n, --seed choose the files):
 
 - elastic: stress steps Stepwise(dq = +-x, one increment, to equilibrium with a tight
   criterion) for x = Delta q / P in --dqs, on A and D, with the real friction
@@ -37,13 +36,13 @@ import numpy as np
 from qsgran import io
 from qsgran.dem import CellControl, Criterion
 from qsgran.moduli import elastic_tensor, response
-from qsgran.network import VOIGT
+from qsgran.voigt import VOIGT, from_voigt, to_voigt
 from qsgran.procedures.loading import IsotropicCycle, Oedometric, Stepwise, Triaxial, run_path
 from qsgran.procedures.loading.driver import start_simulation
 import report  # bench/report.py, beside this script
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-WORK, FIGURES = os.path.join(HERE, "work"), os.path.join(HERE, "figures")
+WORK = os.path.join(HERE, "work")
 # residual forces 1e-7 <F_N>, stress 1e-7 P: the measured d sigma is known to 1e-4 of the smallest dq = 1e-3 P
 TIGHT = Criterion(force=1e-7, torque=1e-7, stress=1e-7, kinetic=1e-16)
 DQS = (1e-1, 3e-2, 1e-2, 3e-3, 1e-3)
@@ -51,17 +50,20 @@ INERTIAS = (1e-4, 3e-5, 1e-5)
 HALF_DECADES = tuple(10 ** (k / 2) for k in range(1, 7))  # 3.16 P ... 1000 P
 
 
-def voigt(t, engineering=False):
-    """The Voigt vector of a symmetric tensor (engineering shears when asked)."""
-    return np.array([(2.0 if engineering and a != b else 1.0) * 0.5 * (t[a, b] + t[b, a]) for a, b in VOIGT[len(t)]])
+def engineering(d):
+    """The factors turning a Voigt vector of tensor components into one with engineering shears (qsgran.voigt)."""
+    return np.array([1.0 if a == b else 2.0 for a, b in VOIGT[d]])
+
+
+def voigt(t, shears_doubled=False):
+    """The Voigt vector of the symmetric part of a tensor (engineering shears when asked)."""
+    v = to_voigt(0.5 * (t + t.T))
+    return v * engineering(len(t)) if shears_doubled else v
 
 
 def strain_matrix(v, d):
     """The strain tensor of a Voigt vector with engineering shears."""
-    e = np.zeros((d, d))
-    for k, (a, b) in enumerate(VOIGT[d]):
-        e[a, b] = e[b, a] = v[k] * (1.0 if a == b else 0.5)
-    return e
+    return from_voigt(np.asarray(v) / engineering(d), d)
 
 
 def cauchy_tangent(sim):
@@ -132,7 +134,7 @@ def elastic(args):
                     ends.append((np.asarray(out.curve["eps"][-1]), np.asarray(out.curve["sigma"][-1]),
                                  bool(out.curve["equilibrium"][-1])))
                 (eps_p, sig_p, eq_p), (eps_m, sig_m, eq_m) = ends
-                de_dem = voigt(0.5 * (eps_p - eps_m), engineering=True)
+                de_dem = voigt(0.5 * (eps_p - eps_m), shears_doubled=True)
                 dsigma = voigt(0.5 * (sig_p - sig_m))
                 de_net = np.linalg.solve(T, dsigma)
                 rows.append({"state": state, "mu": mu, "dq_over_p": x, "equilibrium": eq_p and eq_m,

@@ -38,7 +38,6 @@ import report  # bench/report.py, beside this script
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 WORK = os.path.join(HERE, "work")
-FIGURES = os.path.join(HERE, "figures")
 # N -> (size of the prepared state, replicas per cell vector)
 SOURCES = {500: (500, (1, 1, 1)), 2000: (1000, (2, 1, 1)), 4000: (4000, (1, 1, 1)), 8000: (1000, (2, 2, 2)),
            32000: (4000, (2, 2, 2)), 64000: (4000, (4, 2, 2))}
@@ -132,7 +131,7 @@ def exponent(entries):
     return {"exponent": float(np.polyfit(n, t, 1)[0]), "sizes": [d[0] for d in done]}
 
 
-def figure(entries, path):
+def figure(entries):
     """Wall time of each task against N, log-log, one line per task and state."""
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(5.5, 4.0))
@@ -145,9 +144,7 @@ def figure(entries, path):
     ax.set_xlabel("N")
     ax.set_ylabel("wall time (s; DEM: per step x 1000)")
     ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    os.makedirs(os.path.dirname(path), exist_ok=True)
-    fig.savefig(path, dpi=120)
+    report.save_figure(fig, "scaling")
 
 
 def run_all(args, result):
@@ -187,7 +184,7 @@ def main():
     run_all(args, result)
     result["exponents"] = {f"{t} {s}": exponent([e for e in result["entries"] if e["task"] == t and e["state"] == s])
                            for t in args.tasks for s in args.states}
-    figure(result["entries"], os.path.join(FIGURES, "scaling.png"))
+    figure(result["entries"])
     report.write(result, "scaling", path=args.output)
 
 
