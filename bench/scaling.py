@@ -62,9 +62,10 @@ def load_state(workdir, state, n):
         raise SystemExit(f"scaling: {path} is missing; prepare it with bench/assembling.py or bench/finite_size.py")
     source = Simulation.from_record(io.load(path))
     contacts, forces = source.contacts_and_forces()
+    if n == size:
+        return source, contacts, forces
     packing, contacts, forces = replicate(source.packing, reps, contacts, forces)
-    sim = Simulation(packing, source.law, control=source.control) if n != size else source
-    return sim, contacts, forces
+    return Simulation(packing, source.law, control=source.control), contacts, forces
 
 
 def task_call(task, sim, contacts, forces):
