@@ -124,7 +124,12 @@ def tight_base(source, mu, tag, args, chunk=200_000, budget=5_000_000):
 
 
 def elastic(args):
-    """The elastic-range table: DEM strain steps against the network solver's T^-1 d sigma (module docstring)."""
+    """The elastic-range table: DEM strain steps against the network solver's T^-1 d sigma (module docstring).
+
+    The states of --quench-states run their steps with Stepwise(quench=True) (the rattlers and pivoting
+    2-contact spheres stopped: state D's steps never met the kinetic bound without it). The table is
+    written after each row (bench/results/quasistatic_elastic.json, "finished": false until the end).
+    """
     rows = []
     for state in args.states:
         for mu in (1e9, 0.3):                        # nothing slides first: the network solver's hypothesis
@@ -134,19 +139,22 @@ def elastic(args):
             for x in args.dqs:
                 ends = []
                 for sign in (1, -1):
-                    path = Stepwise(dq=sign * x, increments=1, inertia=1e-4)
+                    path = Stepwise(dq=sign * x, increments=1, inertia=1e-4, quench=state in args.quench_states)
                     out, totals = run(path, base, f"elastic_{tag}_dq{sign * x:g}", args, steps=5_000_000)
                     ends.append((np.asarray(out.curve["eps"][-1]), np.asarray(out.curve["sigma"][-1]),
-                                 bool(out.curve["equilibrium"][-1])))
-                (eps_p, sig_p, eq_p), (eps_m, sig_m, eq_m) = ends
+                                 bool(out.curve["equilibrium"][-1]), int(out.curve["step"][-1] - out.curve["step"][0])))
+                (eps_p, sig_p, eq_p, steps_p), (eps_m, sig_m, eq_m, steps_m) = ends
                 de_dem = voigt(0.5 * (eps_p - eps_m), shears_doubled=True)
                 dsigma = voigt(0.5 * (sig_p - sig_m))
                 de_net = np.linalg.solve(T, dsigma)
                 rows.append({"state": state, "mu": mu, "dq_over_p": x, "equilibrium": eq_p and eq_m,
+                             "quench": state in args.quench_states, "steps": [steps_p, steps_m],
                              "difference": float(np.linalg.norm(de_dem - de_net) / np.linalg.norm(de_net)),
                              "de_dem": de_dem.tolist(), "de_net": de_net.tolist()})
                 print(rows[-1], flush=True)
-    return {"rows": rows}
+                report.write({"study": "elastic", "state_n": args.state_n, "seed": args.seed, "rows": rows,
+                              "finished": False}, "quasistatic_elastic", echo=False)
+    return {"rows": rows, "finished": True}
 
 
 def initial_slope(curve, strain):
@@ -234,6 +242,8 @@ def main():
     parser.add_argument("--state-n", type=int, default=4000)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--dqs", type=float, nargs="+", default=list(DQS))
+    parser.add_argument("--quench-states", nargs="*", default=["D"],
+                        help="elastic: states whose steps stop their zero modes (Stepwise quench)")
     parser.add_argument("--inertias", type=float, nargs="+", default=list(INERTIAS))
     parser.add_argument("--inertia", type=float, default=1e-5, help="I of the moderate and oedometric paths")
     parser.add_argument("--slope-strain", type=float, default=1e-6, help="eps_a range of the initial slope")

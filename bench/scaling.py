@@ -1,8 +1,8 @@
 """Cost growth with N (issue 16): DEM time per step, and the network solves, with peak memory.
 
-Sizes 500, 2000, 4000, 8000, 32000 (and 64000 for the DEM), on DEM states A and D made
+Sizes 500, 2000, 4000, 8000, 16000, 32000 (and 64000 for the DEM), on DEM states A and D made
 by bench/assembling.py / bench/finite_size.py (glass, 10 kPa, mu = 0.3, seed 0):
-prepared states at N = 500, 1000 and 4000, and above or between those their periodic
+prepared states at N = 500 and 4000, and above or between those their periodic
 replicas (qsgran.replication: an equilibrated state repeated R_a times per cell vector
 is an equilibrated state of N prod(R) grains with the same contacts per grain, so the
 measured cost is that of a DEM state of that size, though not a new sample).
@@ -39,8 +39,8 @@ import report  # bench/report.py, beside this script
 HERE = os.path.dirname(os.path.abspath(__file__))
 WORK = os.path.join(HERE, "work")
 # N -> (size of the prepared state, replicas per cell vector)
-SOURCES = {500: (500, (1, 1, 1)), 2000: (1000, (2, 1, 1)), 4000: (4000, (1, 1, 1)), 8000: (1000, (2, 2, 2)),
-           32000: (4000, (2, 2, 2)), 64000: (4000, (4, 2, 2))}
+SOURCES = {500: (500, (1, 1, 1)), 2000: (500, (2, 2, 1)), 4000: (4000, (1, 1, 1)), 8000: (4000, (2, 1, 1)),
+           16000: (4000, (2, 2, 1)), 32000: (4000, (2, 2, 2)), 64000: (4000, (4, 2, 2))}
 MAX_N = {"dem": 64000, "counts": 32000, "tensor": 32000, "min_norm": 32000, "load_factor": 32000}
 TASKS = tuple(MAX_N)
 

@@ -22,8 +22,8 @@ from .options import COUNT, refuse
 
 NAME = "load"
 HELP = "deform a DEM state along a quasistatic path: triaxial, oedometric, isotropic cycle, stress steps"
-OPTIONS = {"triaxial": ("strain", "spacing"), "oedometric": ("axial_stress", "spacing"), "cycle": ("levels",),
-           "stepwise": ("dq", "increments", "lateral")}
+OPTIONS = {"triaxial": ("strain", "spacing"), "oedometric": ("axial_stress", "spacing"), "cycle": ("levels", "quench"),
+           "stepwise": ("dq", "increments", "lateral", "quench")}
 INERTIA = {"triaxial": 1e-5, "oedometric": 1e-5, "cycle": 1e-4, "stepwise": 1e-4}  # default I of each path
 
 
@@ -53,6 +53,9 @@ def add_arguments(parser):
     parser.add_argument("--lateral", choices=LATERAL, default="stress",
                         help="stepwise: the lateral stresses held at P (stress, default: a triaxial step) or the "
                              "lateral strains at zero (strain: an oedometric step under stress control)")
+    parser.add_argument("--quench", action="store_true",
+                        help="cycle, stepwise: stop the grains with fewer than d contacts (rattlers, pivoting "
+                             "2-contact spheres) whenever the equilibrium test fails (a tight criterion on state D)")
     parser.add_argument("--axis", choices=("x", "y", "z"), help="loading axis (default: z in 3D, y in 2D)")
     parser.add_argument("--states-every", type=COUNT, help="store the state of every K-th record (and the "
                         "last; default 10 for triaxial and oedometric, 1 for cycle and stepwise)")
@@ -81,8 +84,9 @@ def path_from_args(args, d):
         return Oedometric(axial_stress=args.axial_stress, inertia=inertia, spacing=args.spacing or 1e-4, axis=axis)
     if args.path == "cycle":
         refuse(args, ("axis",), "with --path cycle (isotropic)")
-        return IsotropicCycle(levels=_levels(args.levels), inertia=inertia)
-    return Stepwise(dq=args.dq, increments=args.increments, inertia=inertia, axis=axis, lateral=args.lateral)
+        return IsotropicCycle(levels=_levels(args.levels), inertia=inertia, quench=args.quench)
+    return Stepwise(dq=args.dq, increments=args.increments, inertia=inertia, axis=axis, lateral=args.lateral,
+                    quench=args.quench)
 
 
 def run(args):

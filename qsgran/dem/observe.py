@@ -159,14 +159,49 @@ class Observers:
             Count only grains with at least this many force-carrying contacts.
         """
         mass, moment = self._derived()[:2]
-        grains, pairs, wall = self.state.grains, self.state.pairs, self.state.wall
+        grains = self.state.grains
         per_grain = mass * np.sum(grains.v ** 2, axis=1) + moment * np.sum(grains.w ** 2, axis=1)
         if min_contacts > 0:
-            touching, on_wall = pairs.fn != 0, wall.fn != 0
-            degree = np.bincount(np.concatenate([pairs.i[touching], pairs.j[touching], wall.i[on_wall]]),
-                                 minlength=len(mass))
-            per_grain = per_grain[degree >= min_contacts]
+            per_grain = per_grain[self._degree() >= min_contacts]
         return 0.5 * float(np.sum(per_grain))
+
+    def _degree(self):
+        """Number of force-carrying contacts (F_N != 0) of each grain, the wall's included."""
+        pairs, wall = self.state.pairs, self.state.wall
+        touching, on_wall = pairs.fn != 0, wall.fn != 0
+        return np.bincount(np.concatenate([pairs.i[touching], pairs.j[touching], wall.i[on_wall]]),
+                           minlength=self.state.n)
+
+    def quench_zero_modes(self, min_contacts=None):
+        """Zero the velocity and spin of every grain with fewer than ``min_contacts`` (default d)
+        force-carrying contacts.
+
+        Such a grain moves in a zero mode of the contact network: a rattler (0 or 1 contact) in its
+        cage, and in 3D a two-contact sphere rotating about the line through its two contact points,
+        a motion (rotation and the translation it entails) that neither contact resists: one mechanism
+        per 2-coordinated sphere (J.-N. Roux's lecture, the bound z* >= 4 - 2 x2 / (3 (1 - x0)) it
+        gives; Agnolin & Roux, PRE 76, 061302, 2007). No dissipation acts on that motion
+        but collisions, so a tight kinetic criterion waits for it indefinitely (state D at N = 4000:
+        the pivots of 89 two-contact spheres held the kinetic residual at 2.6e-14 P a^3 per grain, the
+        rattlers' collisions the force residual at 2e-7 <F_N>). The forces are unchanged by the quench,
+        so an equilibrium of the network stays one.
+
+        Parameters
+        ----------
+        min_contacts : int, optional
+            2 stops the rattlers only; d (default) also the 2-contact spheres in 3D, whose translation
+            is coupled to their neighbours' while the network is still moving.
+
+        Returns
+        -------
+        int
+            The number of grains quenched.
+        """
+        loose = self._degree() < (self.d if min_contacts is None else min_contacts)
+        loose &= ~self.state.grains.frozen
+        self.state.grains.v[loose] = 0.0
+        self.state.grains.w[loose] = 0.0
+        return int(np.count_nonzero(loose))
 
     def residuals(self):
         """Equilibrium residuals (:func:`qsgran.dem.equilibrium.residuals`) of the mobile grains."""

@@ -188,10 +188,14 @@ class Oedometric(_Path):
 
 @dataclass(frozen=True)
 class IsotropicCycle(_Path):
-    """Isotropic pressure cycle: sigma = p P I at each of ``levels`` (increasing, > 1), then back down to P."""
+    """Isotropic pressure cycle: sigma = p P I at each of ``levels`` (increasing, > 1), then back down to P.
+
+    ``quench``: as for :class:`Stepwise`.
+    """
 
     levels: tuple = CYCLE_LEVELS
     inertia: float = 1e-4
+    quench: bool = False
     kind = "cycle"
 
     def __post_init__(self):
@@ -201,6 +205,7 @@ class IsotropicCycle(_Path):
             raise InputError(f"levels: pressures in units of P must increase from above 1, got {levels}; "
                              "e.g. 2,5,10,20,50,100")
         object.__setattr__(self, "levels", levels)
+        object.__setattr__(self, "quench", bool(self.quench))
 
     def legs(self, pressure, d):
         """One equilibrium leg per level, up the ladder and down to 1."""
@@ -216,6 +221,11 @@ class Stepwise(_Path):
     ``lateral`` "stress" (default): sigma_l = P and zero shear stresses (full control), the triaxial
     stress path of AR III; "strain": the lateral strains and the shear strain rates held at zero, only
     sigma_a controlled (the oedometric path, stress-controlled: a collapse shows as one strain jump).
+
+    ``quench`` (default False): at every test of the criterion that fails, the grains with fewer than
+    d force-carrying contacts are stopped (:meth:`qsgran.dem.Simulation.quench_zero_modes`): their
+    motion is a zero mode of the network, undamped but by collisions, which a tight kinetic criterion
+    would otherwise wait for (state D); the equilibrium reached is one of the same network.
     """
 
     dq: float = 0.01
@@ -223,6 +233,7 @@ class Stepwise(_Path):
     inertia: float = 1e-4
     axis: int = -1
     lateral: str = "stress"
+    quench: bool = False
     kind = "stepwise"
 
     def __post_init__(self):
@@ -235,6 +246,7 @@ class Stepwise(_Path):
             raise InputError(f"lateral: expected one of {LATERAL} (sigma_l = P, or zero lateral strains), "
                              f"got {self.lateral!r}")
         object.__setattr__(self, "increments", int(self.increments))
+        object.__setattr__(self, "quench", bool(self.quench))
 
     def legs(self, pressure, d):
         """Leg k: sigma_a = (1 + k dq) P with sigma_l = P (all components stressed), or with the lateral
