@@ -11,7 +11,10 @@ made by bench/assembling.py (N = 4000, glass at 10 kPa, mu = 0.3, full stress co
   solver's de = T^-1 d sigma, T the Cauchy-stress tangent (qsgran.moduli.cauchy_tangent: the response to
   each unit strain plus the prestress terms, tests/procedures/test_loading_response.py)
   and d sigma the DEM's measured (sigma(+x) - sigma(-x)) / 2: the relative difference
-  |de_dem - de_net| / |de_net| against x.
+  |de_dem - de_net| / |de_net| against x. States in --no-rescale-states (default D) also run
+  with mu = 1e9 and the law's rescale of F_T on decreasing K_T switched off: the rescale makes an
+  unloading contact's tangential response differ from a loading one's, a first-order difference
+  the central difference keeps and the network solver (one linear tangent) does not have.
 - inertia: Triaxial paths of A at I = 1e-4, 3e-5, 1e-5 to eps_a = 1e-3 (records every
   5e-5); the initial slope dq / d eps_a (least squares over a first path to
   eps_a = --slope-strain, 40 records) against the network's axial modulus E = 1 / S_aa, S = T^-1 (lateral and shear
@@ -30,6 +33,7 @@ Usage: python bench/quasistatic.py --study {elastic,inertia,moderate,oedometric,
 """
 import argparse
 import os
+from dataclasses import replace
 
 import numpy as np
 
@@ -86,8 +90,9 @@ def run(path, source, tag, args, **kwargs):
                     checkpoint_every=100_000, **kwargs)
 
 
-def tight_base(source, mu, tag, args, chunk=200_000, budget=5_000_000):
-    """The state re-equilibrated at sigma = P I with the tight criterion (and friction ``mu``), saved once.
+def tight_base(source, mu, tag, args, chunk=200_000, budget=5_000_000, rescale=True):
+    """The state re-equilibrated at sigma = P I with the tight criterion (and friction ``mu``; ``rescale``
+    False switches off the rescale of F_T when K_T decreases), saved once.
 
     Runs in chunks of ``chunk`` steps, each ending with a progress line (the residuals) and a save to
     qs_base_<tag>..._partial.h5, from which an interrupted run resumes.
@@ -100,7 +105,7 @@ def tight_base(source, mu, tag, args, chunk=200_000, budget=5_000_000):
         sim = start_simulation(io.load(partial), partial)
     else:
         sim = start_simulation(io.load(source), source)
-        sim.law = sim.law.with_friction(mu)
+        sim.law = replace(sim.law.with_friction(mu), rescale=rescale)
         sim.control = CellControl.isotropic(1.0, sim.d, components="all", inertia=1e-4)
     sim.criterion = TIGHT
     # quench: the positions (and forces) kept, every velocity and spin set to zero. In state D the
@@ -132,9 +137,10 @@ def elastic(args):
     """
     rows = []
     for state in args.states:
-        for mu in (1e9, 0.3):                        # nothing slides first: the network solver's hypothesis
-            tag = f"{state}_mu{mu:g}"
-            base = tight_base(state_file(args, state), mu, tag, args)
+        variants = [(1e9, True), (0.3, True)] + ([(1e9, False)] if state in args.no_rescale_states else [])
+        for mu, rescale in variants:                 # nothing slides first: the network solver's hypothesis
+            tag = f"{state}_mu{mu:g}" + ("" if rescale else "_norescale")
+            base = tight_base(state_file(args, state), mu, tag, args, rescale=rescale)
             T = tangent(start_simulation(io.load(base), base))
             for x in args.dqs:
                 ends = []
@@ -147,7 +153,7 @@ def elastic(args):
                 de_dem = voigt(0.5 * (eps_p - eps_m), shears_doubled=True)
                 dsigma = voigt(0.5 * (sig_p - sig_m))
                 de_net = np.linalg.solve(T, dsigma)
-                rows.append({"state": state, "mu": mu, "dq_over_p": x, "equilibrium": eq_p and eq_m,
+                rows.append({"state": state, "mu": mu, "rescale": rescale, "dq_over_p": x, "equilibrium": eq_p and eq_m,
                              "quench": state in args.quench_states, "steps": [steps_p, steps_m],
                              "difference": float(np.linalg.norm(de_dem - de_net) / np.linalg.norm(de_net)),
                              "de_dem": de_dem.tolist(), "de_net": de_net.tolist()})
@@ -242,6 +248,8 @@ def main():
     parser.add_argument("--state-n", type=int, default=4000)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--dqs", type=float, nargs="+", default=list(DQS))
+    parser.add_argument("--no-rescale-states", nargs="*", default=["D"],
+                        help="elastic: states also run with mu = 1e9 and no rescale of F_T on unloading")
     parser.add_argument("--quench-states", nargs="*", default=["D"],
                         help="elastic: states whose steps stop their zero modes (Stepwise quench)")
     parser.add_argument("--inertias", type=float, nargs="+", default=list(INERTIAS))
