@@ -24,8 +24,9 @@ HELP = "assemble a packing by DEM: isotropic procedures A, B, C, D of the seed, 
 
 def add_arguments(parser):
     """Procedure, size, material and run options."""
-    parser.add_argument("--procedure", choices=("A", "B", "C", "D", *DEPOSITIONS), default="A",
-                        help="assembling procedure (default A; pluviation and drop deposit under gravity)")
+    parser.add_argument("--procedure", choices=("A", "B", "C", "D", "A'", *DEPOSITIONS), default="A",
+                        help="assembling procedure (default A; A' agitates the gas long before A's compression; "
+                             "pluviation and drop deposit under gravity)")
     parser.add_argument("--dim", type=int, default=3, help="2 (disks) or 3 (spheres)")
     parser.add_argument("-n", type=COUNT, default=1000, help="number of grains")
     parser.add_argument("--seed", type=SEED, default=0, help="random seed of the initial gas")
@@ -48,6 +49,10 @@ def add_arguments(parser):
     parser.add_argument("--polydispersity", type=float, help="a_max/a_min (default 1 in 3D, 1.4 in 2D)")
     parser.add_argument("--dilation", type=float, default=1.005,
                         help="lambda of procedure C, the dilation factor of the coordinates")
+    parser.add_argument("--phi-agitation", type=float, default=0.58,
+                        help="A': solid fraction of the agitation (the seed: 0.5 to 0.6)")
+    parser.add_argument("--agitation-time", type=float,
+                        help="A', C: duration of the undamped agitation in sqrt(m/(aP)) (default A' 500, C 20)")
     parser.add_argument("--stress-control", choices=STRESS_CONTROLS, default="full",
                         help="A-D: control all stress components of the cell to P I (full, default) or the normal "
                              "ones only (diagonal; the shear strain rates zero)")
@@ -68,12 +73,17 @@ def check_combination(args):
         refuse(args, ("pressure", "young", "density"), "with --kappa (the stiffness number replaces the material "
                "and the pressure)")
     if args.procedure in DEPOSITIONS:
-        refuse(args, ("mu0", "dilation", "stress_control", "checkpoint_every", "resume"),
+        refuse(args, ("mu0", "dilation", "phi_agitation", "agitation_time", "stress_control", "checkpoint_every",
+                      "resume"),
                f"with --procedure {args.procedure}")
         return
     refuse(args, ("hp_star", "q_star", "width", "wall"), f"with --procedure {args.procedure} (deposition only)")
     if args.procedure != "C":
         refuse(args, ("dilation",), f"with --procedure {args.procedure} (procedure C only)")
+    if args.procedure != "A'":
+        refuse(args, ("phi_agitation",), f"with --procedure {args.procedure} (procedure A' only)")
+    if args.procedure not in ("A'", "C"):
+        refuse(args, ("agitation_time",), f"with --procedure {args.procedure} (procedures A' and C only)")
     if args.procedure == "D":
         refuse(args, ("mu0",), "with --procedure D (it compresses with mu)")
 
@@ -110,7 +120,8 @@ def run(args):
             out.commit()
             return result
         recipe = Recipe(args.procedure, params, mu0=args.mu0, polydispersity=args.polydispersity,
-                        dilation=args.dilation, stress_control=args.stress_control)
+                        dilation=args.dilation, stress_control=args.stress_control,
+                        phi_agitation=args.phi_agitation, agitation_time=args.agitation_time)
         wall = time.perf_counter()
         sim, reports = prepare(recipe, args.n, args.seed, args.steps, output=out.working,
                                checkpoint_every=args.checkpoint_every, progress=not args.quiet, resume=args.resume)

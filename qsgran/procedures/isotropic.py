@@ -9,7 +9,9 @@ number capped (I <= 1e-4 once the grains touch) until equilibrium:
 * C: from the frictionless equilibrium of A, dilate all coordinates by lambda
   (1.005), agitate (random velocities, frictionless collisions for a set time),
   then compress with mu = 0.3 (the seed's vibration procedure);
-* D: mu0 = mu = 0.3.
+* D: mu0 = mu = 0.3;
+* A': the gas agitated long, frictionless and undamped, at 0.5 <= Phi <= 0.6 (the seed's
+  Lubachevsky-Stillinger-like "longer agitation", :mod:`qsgran.procedures.agitation`), then A.
 
 The cell control (:attr:`Recipe.stress_control`) is "full" by default: all
 d(d+1)/2 stress components of a triclinic cell are controlled to sigma = P I, and
@@ -72,12 +74,17 @@ from ..dem.control import CellControl
 from ..dem.engine import Simulation
 from ..dem.integrator import FIRE_ARM
 from ..laws import Coulomb
+from .agitation import agitate_dense
 
 PROCEDURES = {"A": [("compress", "mu0"), ("compress", "mu")],
               "B": [("compress", "mu0"), ("compress", "mu")],
               "C": [("compress", "mu0"), ("agitate", None), ("compress", "mu")],
-              "D": [("compress", "mu")]}
-DEFAULT_MU0 = {"A": 0.0, "B": 0.02, "C": 0.0, "D": None}
+              "D": [("compress", "mu")],
+              "A'": [("agitate_dense", None), ("compress", "mu0"), ("compress", "mu")]}
+DEFAULT_MU0 = {"A": 0.0, "B": 0.02, "C": 0.0, "D": None, "A'": 0.0}
+# (rms speed in sqrt(aP/m), duration in sqrt(m/(aP))) of the agitation: C's short vibration; A''s long
+# one, faster so that the hard-sphere time (a / v) is short against the time step the stiffness sets
+AGITATION = {"C": (0.1, 20.0), "A'": (1.0, 500.0)}
 RELAX = (100.0, 30.0, 10.0, 3.0, 1.0)  # pressure ladder of the frictionless relaxation, in units of P
 APPROACH_CHUNK = 1000  # the approach stage tests its end at multiples of this step number (resumable)
 STRESS_CONTROLS = ("full", "diagonal")  # Recipe.stress_control
@@ -93,7 +100,7 @@ class Recipe:
 
     Parameters
     ----------
-    procedure : {"A", "B", "C", "D"}
+    procedure : {"A", "B", "C", "D", "A'"}
     params : qsgran.params.Params
         kappa, mu (final friction), nu, zeta, inertia (requested I), law, d.
     mu0 : float, optional
@@ -105,9 +112,12 @@ class Recipe:
         Solid fraction of the initial gas (0.45).
     dilation : float
         lambda of procedure C (1.005).
-    agitation_speed, agitation_time : float
-        rms speed (in sqrt(aP/m)) given to the grains in C, and the duration of the
-        frictionless, undamped collisions (in sqrt(m/(aP))).
+    agitation_speed, agitation_time : float, optional
+        rms speed (in sqrt(aP/m)) given to the grains in C and A', and the duration of the
+        frictionless, undamped collisions (in sqrt(m/(aP))); default per procedure,
+        :data:`AGITATION` (C: 0.1, 20; A': 1, 500).
+    phi_agitation : float
+        Solid fraction of A''s agitation (0.58; the seed: 0.5 <= Phi <= 0.6).
     relax : tuple of float
         Pressures (in units of P, decreasing, ending at 1) of the FIRE relaxation
         that ends each frictionless compression (module docstring; default
@@ -141,8 +151,9 @@ class Recipe:
     polydispersity: float | None = None
     phi0: float = 0.45
     dilation: float = 1.005
-    agitation_speed: float = 0.1
-    agitation_time: float = 20.0
+    agitation_speed: float | None = None
+    agitation_time: float | None = None
+    phi_agitation: float = 0.58
     relax: tuple = RELAX
     stress_control: str = "full"
     inertia_gas: float | None = None
@@ -163,8 +174,12 @@ class Recipe:
             raise InputError(f"polydispersity: a_max/a_min must be >= 1, got {self.polydispersity}")
         if positive(self.dilation, "dilation (lambda)") <= 1:
             raise InputError(f"dilation (lambda): must be > 1 to open the contacts, got {self.dilation}")
-        positive(self.agitation_speed, "agitation_speed")
-        positive(self.agitation_time, "agitation_time")
+        for name in ("agitation_speed", "agitation_time"):
+            if getattr(self, name) is not None:
+                positive(getattr(self, name), name)
+        if not self.phi0 < positive(self.phi_agitation, "phi_agitation") < 1.0:
+            raise InputError(f"phi_agitation: A''s agitation needs phi0 = {self.phi0} < Phi < 1, got "
+                             f"{self.phi_agitation}; the seed agitates at 0.5 <= Phi <= 0.6")
         relax = tuple(positive(level, "relax (pressure levels)") for level in self.relax)
         if relax and (relax[-1] != 1.0 or any(b >= a for a, b in zip(relax, relax[1:]))):
             raise InputError(f"relax: pressure levels must decrease and end at 1 (the target P), got {relax}")
@@ -190,7 +205,7 @@ class Recipe:
 
         Kinds: "compress" (to equilibrium), "approach" (a frictionless compression
         until the pressure first reaches 0.9 P), "relax" (FIRE at a pressure level),
-        "agitate" (procedure C).
+        "agitate" (procedure C), "agitate_dense" (procedure A').
         """
         out = []
         for kind, which in PROCEDURES[self.procedure]:
@@ -207,6 +222,12 @@ class Recipe:
             return self.params.mu
         mu0 = DEFAULT_MU0[self.procedure] if self.mu0 is None else self.mu0
         return self.params.mu if mu0 is None else mu0
+
+    def agitation(self):
+        """(rms speed, duration) of the agitation: the fields, or the procedure's :data:`AGITATION`."""
+        speed, duration = AGITATION.get(self.procedure, AGITATION["C"])
+        return (speed if self.agitation_speed is None else float(self.agitation_speed),
+                duration if self.agitation_time is None else float(self.agitation_time))
 
     def ratio(self):
         """a_max/a_min of the diameters."""
@@ -228,8 +249,8 @@ class Recipe:
     def to_dict(self):
         """Attributes of the prepared file."""
         return {"procedure": self.procedure, "mu0": self.friction("mu0"), "polydispersity": self.ratio(),
-                "phi0": self.phi0, "dilation": self.dilation, "agitation_speed": self.agitation_speed,
-                "agitation_time": self.agitation_time, "relax": list(self.relax), "stress_control": self.stress_control,
+                "phi0": self.phi0, "dilation": self.dilation, "agitation_speed": self.agitation()[0],
+                "agitation_time": self.agitation()[1], "phi_agitation": self.phi_agitation, "relax": list(self.relax), "stress_control": self.stress_control,
                 "inertia_gas": self.gas_cap(), "pressure_gas": self.pressure_gas, "coulomb_on": self.coulomb_on,
                 "rescale": bool(self.rescale), "dt_growth": self.dt_growth, "servo_periods": self.servo_periods,
                 "params": self.params.to_dict()}
@@ -262,13 +283,14 @@ def agitate(sim, recipe, seed):
     d = sim.d
     sim.deform(recipe.dilation * np.eye(d))
     rng = np.random.default_rng(seed + 1)
-    v = rng.normal(0.0, recipe.agitation_speed / np.sqrt(d), (sim.packing.n, d))
+    speed, duration = recipe.agitation()
+    v = rng.normal(0.0, speed / np.sqrt(d), (sim.packing.n, d))
     sim.velocities = v - v.mean(axis=0)
     sim.spins = np.zeros_like(sim.spins)
     sim.law = recipe.law(0.0, damped=False)
     sim.control = CellControl.fixed(d)
     sim.settle()
-    return int(np.ceil(recipe.agitation_time / sim.dt))
+    return int(np.ceil(duration / sim.dt))
 
 
 def run_stage(sim, recipe, stage, steps, seed, checkpoint=None, checkpoint_every=None, progress=False, attrs=None):
@@ -276,9 +298,13 @@ def run_stage(sim, recipe, stage, steps, seed, checkpoint=None, checkpoint_every
     kind, which = recipe.stages()[stage]
     attrs = {**(attrs or {}), "stage": stage}
     saving = {"checkpoint": checkpoint, "checkpoint_every": checkpoint_every, "progress": progress, "attrs": attrs}
-    if kind == "agitate":  # short: no checkpoint inside, it restarts from its beginning
+    if kind in ("agitate", "agitate_dense"):  # no checkpoint inside: a resumed run restarts the stage
         sim.dt_growth, sim.dt = 1.0, sim.dt_nominal  # undamped collisions at the nominal step
-        report = sim.run(agitate(sim, recipe, seed), progress=progress)
+        if kind == "agitate":
+            report = sim.run(agitate(sim, recipe, seed), progress=progress)
+        else:
+            steps = agitate_dense(sim, recipe, seed, progress)
+            report = {**sim.run(0), "steps": steps}
         sim.control = recipe.control(1.0, sim.d, frictionless=False)
         sim.is_dense = False  # a gas again: the pressure average restarts
         return report
