@@ -1,4 +1,4 @@
-"""Procedure A''s long agitation of the gas before its frictionless compression.
+"""The long agitation of procedure A' (the gas agitated before its frictionless compression).
 
 The seed (J.-N. Roux's lecture, "The random close packing state") contrasts A, a fast frictionless
 compression, with A', "enduring agitation at 0.5 <= Phi <= 0.6 -> partial crystallisation", the

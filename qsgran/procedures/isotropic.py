@@ -82,7 +82,7 @@ PROCEDURES = {"A": [("compress", "mu0"), ("compress", "mu")],
               "D": [("compress", "mu")],
               "A'": [("agitate_dense", None), ("compress", "mu0"), ("compress", "mu")]}
 DEFAULT_MU0 = {"A": 0.0, "B": 0.02, "C": 0.0, "D": None, "A'": 0.0}
-# (rms speed in sqrt(aP/m), duration in sqrt(m/(aP))) of the agitation: C's short vibration; A''s long
+# (rms speed in sqrt(aP/m), duration in sqrt(m/(aP))) of the agitation: C's short vibration; the long one of A'
 # one, faster so that the hard-sphere time (a / v) is short against the time step the stiffness sets
 AGITATION = {"C": (0.1, 20.0), "A'": (1.0, 500.0)}
 RELAX = (100.0, 30.0, 10.0, 3.0, 1.0)  # pressure ladder of the frictionless relaxation, in units of P
@@ -117,7 +117,7 @@ class Recipe:
         frictionless, undamped collisions (in sqrt(m/(aP))); default per procedure,
         :data:`AGITATION` (C: 0.1, 20; A': 1, 500).
     phi_agitation : float
-        Solid fraction of A''s agitation (0.58; the seed: 0.5 <= Phi <= 0.6).
+        Solid fraction of the agitation of A' (0.58; the seed: 0.5 <= Phi <= 0.6).
     relax : tuple of float
         Pressures (in units of P, decreasing, ending at 1) of the FIRE relaxation
         that ends each frictionless compression (module docstring; default
@@ -178,7 +178,7 @@ class Recipe:
             if getattr(self, name) is not None:
                 positive(getattr(self, name), name)
         if not self.phi0 < positive(self.phi_agitation, "phi_agitation") < 1.0:
-            raise InputError(f"phi_agitation: A''s agitation needs phi0 = {self.phi0} < Phi < 1, got "
+            raise InputError(f"phi_agitation: the agitation of A' needs phi0 = {self.phi0} < Phi < 1, got "
                              f"{self.phi_agitation}; the seed agitates at 0.5 <= Phi <= 0.6")
         relax = tuple(positive(level, "relax (pressure levels)") for level in self.relax)
         if relax and (relax[-1] != 1.0 or any(b >= a for a, b in zip(relax, relax[1:]))):
