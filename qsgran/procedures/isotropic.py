@@ -82,8 +82,8 @@ PROCEDURES = {"A": [("compress", "mu0"), ("compress", "mu")],
               "D": [("compress", "mu")],
               "A'": [("agitate_dense", None), ("compress", "mu0"), ("compress", "mu")]}
 DEFAULT_MU0 = {"A": 0.0, "B": 0.02, "C": 0.0, "D": None, "A'": 0.0}
-# (rms speed in sqrt(aP/m), duration in sqrt(m/(aP))) of the agitation: C's short vibration; the long one of A'
-# one, faster so that the hard-sphere time (a / v) is short against the time step the stiffness sets
+# (rms speed in sqrt(aP/m), duration in sqrt(m/(aP))) of the agitation: C's short vibration; the long one of
+# A', faster, so that its collision time a / v is short against the time step count the stiffness sets
 AGITATION = {"C": (0.1, 20.0), "A'": (1.0, 500.0)}
 RELAX = (100.0, 30.0, 10.0, 3.0, 1.0)  # pressure ladder of the frictionless relaxation, in units of P
 APPROACH_CHUNK = 1000  # the approach stage tests its end at multiples of this step number (resumable)
