@@ -82,9 +82,14 @@ def state_file(args, state):
     return path
 
 
+def work_file(tag, args):
+    """The checkpoint and load file of a run: bench/work/qs_<tag>_n<N>_seed<s>.h5."""
+    return os.path.join(WORK, f"qs_{tag}_n{args.state_n}_seed{args.seed}.h5")
+
+
 def run(path, source, tag, args, **kwargs):
-    """run_path on ``source`` with its checkpoint bench/work/qs_<tag>_n<N>_seed<s>.h5, resumed if present."""
-    output = os.path.join(WORK, f"qs_{tag}_n{args.state_n}_seed{args.seed}.h5")
+    """run_path on ``source`` with its checkpoint :func:`work_file`, resumed if present."""
+    output = work_file(tag, args)
     resume = output if os.path.exists(output) else None
     return run_path(path, source=source, output=output, resume=resume, progress=not args.quiet,
                     checkpoint_every=100_000, **kwargs)
