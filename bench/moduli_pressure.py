@@ -8,7 +8,7 @@ so that a run serves both studies). At every stored level (up and down):
 
 - B, G of the network solver (qsgran.moduli.elastic_tensor), with the geometric (prestress) term and
   without it (``geometric=False``);
-- their Voigt estimates from the contact sums (``bulk_voigt``, eq. (5) of shared/methods.md) and the
+- the affine (unrelaxed) B, G, and their Voigt estimates from the contact sums (``bulk_voigt``, eq. (5) of shared/methods.md) and the
   closed form in P, z, Phi (``bulk_voigt_hertz``, every contact at the mean force);
 - z*, x0, the mean normal stiffness <K_N>, the force indeterminacy h (qsgran.network.count) and h per
   unit volume.
@@ -51,7 +51,8 @@ def level(path, k):
             "h": int(h), "h_per_volume": h / sim.packing.cell.volume,
             "B": with_geo.bulk, "G": with_geo.shear, "B_no_prestress": without.bulk, "G_no_prestress": without.shear,
             "B_voigt": with_geo.bulk_voigt, "G_voigt": with_geo.shear_voigt,
-            "B_voigt_hertz": with_geo.bulk_voigt_hertz, "G_voigt_hertz": with_geo.shear_voigt_hertz}
+            "B_voigt_hertz": with_geo.bulk_voigt_hertz, "G_voigt_hertz": with_geo.shear_voigt_hertz,
+            "B_affine": with_geo.bulk_affine, "G_affine": with_geo.shear_affine}
 
 
 def one_run(args, state, seed):

@@ -11,91 +11,115 @@
 # ---
 
 # %% [markdown]
-# # 03 — Elastic moduli of DEM packings against the Voigt (effective-medium) estimates
+# # 03 — Elastic moduli against pressure along one isotropic compression
 #
-# The seed's programme (Agnolin & Roux, PRE 76, 061304, 2007, "III"): the bulk modulus B of an
+# The seed's programme (Agnolin & Roux, PRE 76, 061304, 2007, "AR III"): the bulk modulus B of an
 # isotropically compressed packing of Hertz–Mindlin glass beads stays near the Voigt estimate, the
 # shear modulus G falls far below it when the coordination number is low, and G correlates with the
-# force indeterminacy h. States A (compressed frictionless, then μ = 0.3), C (A, dilated, agitated,
-# recompressed with friction) and D (compressed with μ = 0.3) from `qsgran.procedures.isotropic`; moduli
-# from `qsgran.moduli.elastic_tensor` (static condensation of the stiffness matrix, non-affine
-# relaxation, geometric term on); Voigt estimates eq. (5) of shared/methods.md:
-# B_V = (1/6)[3 z² Φ² Ẽ² P / π²]^{1/3}, G_V = B_V (3/5)(1 + 3α/2), α = K_T/K_N = 2(1−ν)/(2−ν).
+# degree of force indeterminacy. As in AR III each state is *compressed*, not re-prepared, along the
+# isotropic cycle (`qsgran.procedures.loading.IsotropicCycle`, each level to equilibrium), and at each
+# level the network solver gives B and G (`qsgran.moduli.elastic_tensor`: static condensation, the
+# geometric prestress term on and off) beside their Voigt estimates (eq. (5) of shared/methods.md,
+# contact sums), z*, and the force indeterminacy h (`qsgran.network.count`).
 #
-# The pressure enters through κ = (Ẽ/P)^{2/3} (glass, Ẽ = 76.9 GPa): reduced units have P = 1 and
-# moduli in units of P. The small mode (`QSGRAN_NOTEBOOK_SMALL=1`, used by the tests) prepares 64
-# grains with I ≤ 1e-3 at two pressures only (soft grains: not comparable with the seed's numbers);
-# the full mode uses N = 1000, I ≤ 1e-4 and P = 10 kPa … 10 MPa (hours).
+# Small mode (`QSGRAN_NOTEBOOK_SMALL=1`, the tests): 64 soft spheres (κ = 1000, I ≤ 1e-3), states A and D,
+# two levels (3.2 P and 10 P) and back, computed here — not comparable with the seed's numbers. Full mode:
+# the N = 4000 glass states (10 kPa → 10 MPa in half decades, two seeds) of `bench/moduli_pressure.py`,
+# read from bench/results/moduli_pressure.json (run the bench first: hours of CPU per state).
 
 # %%
+import json
 import os
+from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
 
-from qsgran import Material, Params
-from qsgran.analysis import connectivity
-from qsgran.procedures.isotropic import Recipe, prepare
-from qsgran.moduli import elastic_tensor
-from qsgran.network import count
+import qsgran
 
 SMALL = os.environ.get("QSGRAN_NOTEBOOK_SMALL") == "1"
-GLASS = Material()
-N = 64 if SMALL else 1000
-INERTIA = 1e-3 if SMALL else 1e-4
-BUDGET = 400_000 if SMALL else 20_000_000
-PRESSURES = [8.6e5, 6.9e6] if SMALL else [1e4, 1e5, 1e6, 1e7]        # Pa
-STATES = {"A": PRESSURES[:1], "C": PRESSURES[:1], "D": PRESSURES} if SMALL else \
-    {s: PRESSURES for s in "ACD"}
+ROOT = Path(qsgran.__file__).resolve().parents[1]
 
 
-def state(procedure, pressure):
-    params = Params.from_material(GLASS, pressure, mu=0.3, inertia=INERTIA, d=3)
-    sim, _ = prepare(Recipe(procedure, params), N, seed=0, steps=BUDGET)
+def level(record):
+    """B, G with and without the prestress term, the Voigt estimates, z*, h of one stored level."""
+    from qsgran.analysis import connectivity
+    from qsgran.dem import Simulation
+    from qsgran.moduli import elastic_tensor
+    from qsgran.network import count
+
+    sim = Simulation.from_record(record)
     c, f = sim.contacts_and_forces()
     m = elastic_tensor(sim.packing, c, sim.law, f, frictional=True)
-    r = count(sim.packing, c, f, frictional=True)
+    m0 = elastic_tensor(sim.packing, c, sim.law, f, frictional=True, geometric=False)
     conn = connectivity(sim.packing, c, f, frictional=True)
-    return {"procedure": procedure, "P": pressure, "kappa": params.kappa, "z_star": conn.z_star,
-            "h_per_grain": r.h / (r.n_grains - r.n_rattlers), "B": m.bulk, "G": m.shear, "B_V": m.bulk_voigt_hertz,
-            "G_V": m.shear_voigt_hertz, "B_aff": m.bulk_affine, "G_aff": m.shear_affine}
+    return {"p": float(np.trace(sim.stress)) / sim.d, "z_star": float(conn.z_star), "B": m.bulk, "G": m.shear,
+            "B_no_prestress": m0.bulk, "G_no_prestress": m0.shear, "B_voigt": m.bulk_voigt,
+            "G_voigt": m.shear_voigt, "B_affine": m.bulk_affine, "G_affine": m.shear_affine,
+            "h_per_volume": count(sim.packing, c, f, frictional=True).h / sim.packing.cell.volume}
 
 
-rows = [state(proc, pressure) for proc, pressures in STATES.items() for pressure in pressures]
-for r in rows:
-    print(f"{r['procedure']}  P = {r['P']:8.2e} Pa (kappa = {r['kappa']:7.0f})  z* = {r['z_star']:.2f}  "
-          f"h/N* = {r['h_per_grain']:.2f}  B/P = {r['B']:7.1f} (Voigt {r['B_V']:7.1f})  "
-          f"G/P = {r['G']:7.1f} (Voigt {r['G_V']:7.1f})  G/B = {r['G'] / r['B']:.3f}")
+if SMALL:
+    from qsgran import io
+    from qsgran.params import Params
+    from qsgran.procedures.isotropic import Recipe, prepare
+    from qsgran.procedures.loading import IsotropicCycle, run_path
+
+    params = Params(kappa=1000.0, mu=0.3, zeta=0.98, inertia=1e-3, d=3)
+    runs = []
+    for procedure in ("A", "D"):
+        prepare(Recipe(procedure, params), 64, seed=0, steps=400_000, output=f"{procedure}.h5")
+        cycle, _ = run_path(IsotropicCycle(levels=(10 ** 0.5, 10.0), inertia=1e-3), source=f"{procedure}.h5",
+                            output=f"cycle_{procedure}.h5")
+        stored = np.flatnonzero(np.asarray(cycle.curve["stored"]))
+        runs.append({"state": procedure, "seed": 0,
+                     "levels": [level(io.load(f"cycle_{procedure}.h5:records/{k}")) for k in stored]})
+    P_REF = 1.0          # reduced units: moduli in units of the preparation pressure
+else:
+    result = json.loads((ROOT / "bench" / "results" / "moduli_pressure.json").read_text())
+    runs, P_REF = result["runs"], result["p_ref_pa"] / 1e6   # MPa
+for run in runs:
+    for lv in run["levels"]:
+        print(f"{run['state']} seed {run['seed']}  p = {lv['p']:7.2f} P  z* = {lv['z_star']:.3f}  "
+              f"B = {lv['B']:9.1f} (Voigt {lv['B_voigt']:9.1f})  G = {lv['G']:9.1f} (Voigt {lv['G_voigt']:9.1f})  "
+              f"G without prestress {lv['G_no_prestress']:9.1f}")
 
 # %%
-fig, ax = plt.subplots(1, 3, figsize=(12, 3.5))
-for proc, marker in zip(STATES, "osd"):
-    sel = [r for r in rows if r["procedure"] == proc]
-    P = np.array([r["P"] for r in sel])
-    ax[0].loglog(P, [r["B"] * r["P"] / 1e6 for r in sel], marker + "-", label=f"B, {proc}")
-    ax[0].loglog(P, [r["G"] * r["P"] / 1e6 for r in sel], marker + ":", label=f"G, {proc}")
-    ax[1].plot([r["z_star"] for r in sel], [r["G"] / r["B"] for r in sel], marker, label=proc)
-    ax[2].plot([r["h_per_grain"] for r in sel], [r["G"] / r["G_V"] for r in sel], marker, label=proc)
-P = np.array(PRESSURES)
-ref = [r for r in rows if r["procedure"] == "D"]
-ax[0].loglog(P, [r["B_V"] * r["P"] / 1e6 for r in ref], "k--", label="B Voigt (D)")
-ax[0].set(xlabel="P (Pa)", ylabel="modulus (MPa)")
-ax[0].legend(fontsize=7)
-ax[1].set(xlabel="z*", ylabel="G / B")
-ax[2].set(xlabel="h per grain", ylabel="G / G_Voigt")
-ax[1].legend()
+fig, ax = plt.subplots(1, 3, figsize=(12, 3.6))
+for run, color in zip(runs, plt.cm.tab10.colors):
+    p = np.array([lv["p"] for lv in run["levels"]]) * P_REF
+    tag = f"{run['state']} {run['seed']}"
+    ax[0].loglog(p, [lv["B"] * P_REF for lv in run["levels"]], "o-", color=color, ms=3, label=f"B {tag}")
+    ax[0].loglog(p, [lv["G"] * P_REF for lv in run["levels"]], "s--", color=color, ms=3, label=f"G {tag}")
+    ax[1].plot([lv["z_star"] for lv in run["levels"]], [lv["G"] / lv["G_voigt"] for lv in run["levels"]], "o",
+               color=color, ms=3, label=tag)
+    ax[2].plot([lv["h_per_volume"] for lv in run["levels"]], [lv["G"] / lv["G_voigt"] for lv in run["levels"]],
+               "o", color=color, ms=3, label=tag)
+p = np.array([min(lv["p"] for r in runs for lv in r["levels"]), max(lv["p"] for r in runs for lv in r["levels"])])
+b0 = runs[0]["levels"][0]["B"] / runs[0]["levels"][0]["p"] ** (1 / 3)
+ax[0].loglog(p * P_REF, b0 * p ** (1 / 3) * P_REF, "k:", label="slope 1/3")
+ax[0].set(xlabel="P (MPa)" if not SMALL else "P (units of P0)", ylabel="modulus")
+ax[1].set(xlabel="z*", ylabel="G / G_Voigt")
+ax[2].set(xlabel="h / V (force indeterminacy per unit volume)", ylabel="G / G_Voigt")
+ax[0].legend(fontsize=6, ncol=2)
+ax[1].legend(fontsize=7)
 fig.tight_layout()
+if not SMALL:
+    fig.savefig(ROOT / "bench" / "figures" / "moduli_pressure_notebook.png", dpi=120)
 
 # %% [markdown]
-# Checks: relaxation lowers both moduli below the affine values, and much more for G than for B; B
-# stays within 25 % of its Voigt estimate; the poorly coordinated state D is softer in shear
-# (lower G/B) than the well coordinated A.
+# Checks (AR III's trends, at every level): relaxation lowers both moduli below the affine values, G
+# much more than B; B within 25 % of its Voigt estimate, G far below it; the poorly coordinated state D
+# is softer in shear (lower G/B) than the well coordinated A at the same pressure; B rises with p.
 
 # %%
-for r in rows:
-    assert r["B"] <= r["B_aff"] and r["G"] <= r["G_aff"]
-    assert r["G"] / r["G_aff"] < r["B"] / r["B_aff"]
-    assert abs(r["B"] / r["B_V"] - 1.0) < 0.25
-a = next(r for r in rows if r["procedure"] == "A")
-d = next(r for r in rows if r["procedure"] == "D" and r["P"] == a["P"])
+for run in runs:
+    for lv in run["levels"]:
+        assert lv["B"] <= lv["B_affine"] and lv["G"] <= lv["G_affine"]
+        assert lv["G"] / lv["G_affine"] < lv["B"] / lv["B_affine"]
+        assert abs(lv["B"] / lv["B_voigt"] - 1.0) < 0.25 and lv["G"] < 0.9 * lv["G_voigt"]
+    up = run["levels"][: 1 + int(np.argmax([lv["p"] for lv in run["levels"]]))]
+    assert all(b["B"] > a["B"] for a, b in zip(up, up[1:]))
+a = next(r for r in runs if r["state"] == "A")["levels"][0]
+d = next(r for r in runs if r["state"] == "D")["levels"][0]
 assert d["z_star"] < a["z_star"] and d["G"] / d["B"] < a["G"] / a["B"]

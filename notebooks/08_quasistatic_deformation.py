@@ -49,11 +49,12 @@ RESULTS = ROOT / "bench" / "results"
 
 # %%
 def central_difference(rows):
-    """The relative difference |de_dem - de_net| / |de_net| against dq / P, per friction."""
+    """The relative difference |de_dem - de_net| / |de_net| against dq / P, per state, friction and rescale."""
     out = {}
     for r in rows:
-        out.setdefault(r["mu"], []).append((r["dq_over_p"], r["difference"]))
-    return {mu: np.array(sorted(v)) for mu, v in out.items()}
+        label = f"{r.get('state', 'A')}, mu = {r['mu']:g}" + ("" if r.get("rescale", True) else ", no rescale")
+        out.setdefault(label, []).append((r["dq_over_p"], r["difference"]))
+    return {label: np.array(sorted(v)) for label, v in out.items()}
 
 
 if SMALL:
@@ -95,8 +96,8 @@ if SMALL:
     elastic = central_difference(rows)
 else:
     elastic = central_difference(json.loads((RESULTS / "quasistatic_elastic.json").read_text())["rows"])
-for mu, table in elastic.items():
-    print(f"mu = {mu:g}: " + ", ".join(f"dq/P = {x:g}: {y:.1e}" for x, y in table))
+for label, table in elastic.items():
+    print(f"{label}: " + ", ".join(f"dq/P = {x:g}: {y:.1e}" for x, y in table))
 # the issue's bound: within 2 % for dq / P <= 1e-3 (small mode, 100 disks: 1e-4 measured in
 # tests/procedures/test_loading_response.py at 1e-3), and the difference shrinks as dq decreases
 for table in elastic.values():
@@ -128,8 +129,8 @@ print("K0 loading:", np.round(loading["k0"], 3))
 
 # %%
 fig, ax = plt.subplots(1, 2, figsize=(10, 3.8))
-for mu, table in elastic.items():
-    ax[0].loglog(table[:, 0], table[:, 1], "o-", label=f"mu = {mu:g}")
+for label, table in elastic.items():
+    ax[0].loglog(table[:, 0], table[:, 1], "o-", label=label)
 ax[0].axhline(2e-2, color="grey", ls=":", label="2 %")
 ax[0].set_xlabel("dq / P")
 ax[0].set_ylabel("|de_DEM - de_network| / |de_network|")
