@@ -133,6 +133,14 @@ def tight_base(source, mu, tag, args, chunk=200_000, budget=5_000_000, rescale=T
     raise SystemExit(f"quasistatic: {tag} did not reach the tight criterion in {budget} steps; resume from {partial}")
 
 
+def near_cone(sim, mu):
+    """Fractions of the force-carrying contacts with |F_T| >= (1 - x) mu F_N, x = 1e-4, 1e-3, 1e-2: those a
+    stress increment of relative size x can bring to sliding (computed with the state's F_T and the real mu)."""
+    _, forces = sim.contacts_and_forces()
+    ratio = np.linalg.norm(forces.ft, axis=1) / (mu * forces.fn)
+    return {f"{x:g}": float(np.mean(ratio >= 1.0 - x)) for x in (1e-4, 1e-3, 1e-2)}
+
+
 def elastic(args):
     """The elastic-range table: DEM strain steps against the network solver's T^-1 d sigma (module docstring).
 
@@ -147,6 +155,7 @@ def elastic(args):
             tag = f"{state}_mu{mu:g}" + ("" if rescale else "_norescale")
             base = tight_base(state_file(args, state), mu, tag, args, rescale=rescale)
             T = tangent(start_simulation(io.load(base), base))
+            cone = near_cone(start_simulation(io.load(base), base), 0.3)
             for x in args.dqs:
                 ends = []
                 for sign in (1, -1):
@@ -159,7 +168,7 @@ def elastic(args):
                 dsigma = voigt(0.5 * (sig_p - sig_m))
                 de_net = np.linalg.solve(T, dsigma)
                 rows.append({"state": state, "mu": mu, "rescale": rescale, "dq_over_p": x, "equilibrium": eq_p and eq_m,
-                             "quench": state in args.quench_states, "steps": [steps_p, steps_m],
+                             "quench": state in args.quench_states, "steps": [steps_p, steps_m], "near_cone": cone,
                              "difference": float(np.linalg.norm(de_dem - de_net) / np.linalg.norm(de_net)),
                              "de_dem": de_dem.tolist(), "de_net": de_net.tolist()})
                 print(rows[-1], flush=True)
