@@ -155,7 +155,7 @@ def elastic(args):
             tag = f"{state}_mu{mu:g}" + ("" if rescale else "_norescale")
             base = tight_base(state_file(args, state), mu, tag, args, rescale=rescale)
             T = tangent(start_simulation(io.load(base), base))
-            cone = near_cone(start_simulation(io.load(base), base), 0.3)
+            cone = near_cone(start_simulation(io.load(base), base), mu) if mu < 1 else None  # mu = 1e9: no cone
             for x in args.dqs:
                 ends = []
                 for sign in (1, -1):
