@@ -18,7 +18,7 @@ size before the timed call, /proc/self/status), single-threaded BLAS:
 - min_norm, load_factor: qsgran.rigid.solve(.., "min-norm") and load_factor along a
   deviatoric increment, on the admissible set of the state's own stress (mu = 0.3).
 The exponent of each cost is the least-squares slope of log(time) against log(N) over
-the sizes measured, of the wall and of the CPU time. Resumable: finished entries of bench/results/scaling.json are kept.
+the sizes measured, of the wall and of the CPU time, and of the CPU time from N = 4000 up. Resumable: finished entries of bench/results/scaling.json are kept.
 Writes bench/results/scaling.json and bench/figures/scaling.png.
 
 Usage: python bench/scaling.py [--tasks dem counts tensor min_norm load_factor] [--states A D] [--sizes ...]
@@ -43,6 +43,7 @@ SOURCES = {500: (500, (1, 1, 1)), 2000: (500, (2, 2, 1)), 4000: (4000, (1, 1, 1)
            16000: (4000, (2, 2, 1)), 32000: (4000, (2, 2, 2)), 64000: (4000, (4, 2, 2))}
 MAX_N = {"dem": 64000, "counts": 32000, "tensor": 32000, "min_norm": 32000, "load_factor": 32000}
 TASKS = tuple(MAX_N)
+LARGE = 4000  # the asymptotic exponent is fitted from this size up
 
 
 def memory_kb(field):
@@ -123,30 +124,38 @@ def per_call(entry, clock="wall_s"):
     return entry[clock] * 1000 / entry["steps"] if entry["task"] == "dem" else entry[clock]
 
 
-def exponent(entries):
-    """Least-squares slopes of log(time per call) against log(N), wall and CPU, with the sizes used (on a
-    shared machine the CPU time is the steadier of the two)."""
+def exponent(entries, smallest=LARGE):
+    """Least-squares slopes of log(time per call) against log(N), wall and CPU, over every size and over
+    N >= ``smallest`` (where the costs are asymptotic), with the sizes used (on a shared machine the CPU
+    time is the steadier of the two)."""
     done = sorted((e["n"], per_call(e), per_call(e, "cpu_s")) for e in entries if "wall_s" in e)
     if len(done) < 2:
         return None
     n = np.log([d[0] for d in done])
-    return {"exponent": float(np.polyfit(n, np.log([d[1] for d in done]), 1)[0]),
-            "exponent_cpu": float(np.polyfit(n, np.log([d[2] for d in done]), 1)[0]), "sizes": [d[0] for d in done]}
+    large = np.array([d[0] >= smallest for d in done])
+    out = {"exponent": float(np.polyfit(n, np.log([d[1] for d in done]), 1)[0]),
+           "exponent_cpu": float(np.polyfit(n, np.log([d[2] for d in done]), 1)[0]), "sizes": [d[0] for d in done]}
+    if large.sum() >= 2:
+        out["exponent_cpu_large"] = float(np.polyfit(n[large], np.log([d[2] for d in done])[large], 1)[0])
+    return out
 
 
 def figure(entries):
-    """Wall time of each task against N, log-log, one line per task and state."""
+    """CPU time of each task against N, log-log, one line per task and state, with the N and N^1.5 slopes."""
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(5.5, 4.0))
-    for task in TASKS:
+    fig, ax = plt.subplots(figsize=(6.0, 4.4))
+    for task, color in zip(TASKS, plt.cm.tab10.colors):
         for state, style in (("A", "o-"), ("D", "s--")):
-            mine = sorted((e["n"], per_call(e)) for e in entries if e["task"] == task and e["state"] == state
-                          and "wall_s" in e)
+            mine = sorted((e["n"], per_call(e, "cpu_s")) for e in entries if e["task"] == task
+                          and e["state"] == state and "wall_s" in e)
             if mine:
-                ax.loglog(*zip(*mine), style, ms=3, label=f"{task} {state}")
+                ax.loglog(*zip(*mine), style, color=color, ms=3, label=f"{task} {state}")
+    n = np.array([500.0, 64000.0])
+    for power, style in ((1.0, "k:"), (1.5, "k-.")):
+        ax.loglog(n, 0.5 * (n / 500.0) ** power, style, lw=0.8, label=f"N^{power:g}")
     ax.set_xlabel("N")
-    ax.set_ylabel("wall time (s; DEM: per step x 1000)")
-    ax.legend(fontsize=7, ncol=2)
+    ax.set_ylabel("CPU time (s; DEM: per 1000 steps)")
+    ax.legend(fontsize=6, ncol=2)
     report.save_figure(fig, "scaling")
 
 
