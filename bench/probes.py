@@ -15,7 +15,7 @@ the isotropic B and G (:func:`qsgran.moduli.isotropic`), and the wall time of ea
 --no-rescale-states (default D) are probed again with the rescale of F_T on decreasing K_T switched off
 (bench/quasistatic.py's elastic study found it behind D's difference under stress steps).
 
-Writes bench/results/probes.json (probes_n<N>.json for another --state-n).
+Writes bench/results/probes.json (probes_n<N>.json for another --state-n, _step<step> for another --step).
 
 Usage: python bench/probes.py [--states A D] [--state-n 4000] [--seed 0] [--step 1e-6]
 """
@@ -118,7 +118,8 @@ def main():
     for state in args.states:
         for rescale in [True] + ([False] if state in args.no_rescale_states else []):
             rows.append(one_state(args, state, rescale))
-            name = "probes" if args.state_n == 4000 else f"probes_n{args.state_n}"
+            name = ("probes" + ("" if args.state_n == 4000 else f"_n{args.state_n}")
+                    + ("" if args.step == 1e-6 else f"_step{args.step:g}"))
             report.write({"state_n": args.state_n, "seed": args.seed, "rows": rows}, name, echo=False)
 
 
