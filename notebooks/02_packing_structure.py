@@ -141,3 +141,45 @@ for procedure, (sim, contacts, forces) in states.items():
     b = fabric(contacts, conn.carrying, axis="z").coefficients
     print(procedure, "z =", round(conn.z, 3), " z(0), z(0.05), z(0.1) =", zh.z[[0, 5, 10]].round(3),
           " b2 =", round(b["b2"], 3))
+
+# %% [markdown]
+# ## A' against A: a long agitation orders the packing
+#
+# The seed: "A = fast compression, frictionless. A' = longer agitation (Lubachevsky-Stillinger
+# algorithm) ... A' more ordered than A", the agitation "at 0.5 <= Phi <= 0.6" giving partial
+# crystallisation. `Recipe("A'")` agitates the gas, frictionless and undamped at constant kinetic
+# energy, at Phi = 0.58 (`qsgran.procedures.agitation`), then runs A's stages. Order is measured by
+# Steinhardt's bond-order parameters of the contact bonds (`qsgran.analysis.order`: global Q6 = 0.575 for
+# FCC, 0.485 for HCP, about N_bonds^-1/2 for a random packing). Small mode: the 100 grains above,
+# agitated 50 time units sqrt(m/(aP)). Full mode: the N = 500 glass states of `bench/order.py`
+# (bench/results/order_n500.json; A against A' after 20, 100 and 500 time units, four seeds).
+
+# %%
+import json
+from pathlib import Path
+
+import qsgran
+from qsgran.analysis.order import order_entries
+
+if SMALL:
+    prime, _ = prepare(Recipe("A'", params(), agitation_time=50.0), N, seed=0, steps=BUDGET)
+    sim_a, contacts_a, _ = states["A"]
+    prime_contacts, _ = prime.contacts_and_forces()
+    order = [{"state": "A", "seed": 0, "phi": sim_a.solid_fraction, **order_entries(sim_a.packing, contacts_a)},
+             {"state": "A'", "seed": 0, "agitation_time": 50.0, "phi": prime.solid_fraction,
+              **order_entries(prime.packing, prime_contacts)}]
+else:
+    results = Path(qsgran.__file__).resolve().parents[1] / "bench" / "results" / "order_n500.json"
+    order = json.loads(results.read_text())["rows"]
+for r in order:
+    print(f"{r['state']:3s} seed {r['seed']}  agitation {r.get('agitation_time') or 0:5.0f}  Phi = {r['phi']:.4f}  "
+          f"Q4 = {r['q4']:.3f}  Q6 = {r['q6']:.3f}  W6 = {r['w6']:+.3f}  <q6> = {r['q6_local']:.3f}")
+
+# %% [markdown]
+# Check: every A' state is denser and more ordered (higher global Q6) than the A state of its seed.
+
+# %%
+for r in order:
+    if r["state"] == "A'":
+        a = next(s for s in order if s["state"] == "A" and s["seed"] == r["seed"])
+        assert r["phi"] > a["phi"] and r["q6"] > a["q6"], (r, a)
