@@ -150,7 +150,7 @@ def elastic(args):
     """
     rows = []
     for state in args.states:
-        variants = [(1e9, True), (0.3, True)] + ([(1e9, False)] if state in args.no_rescale_states else [])
+        variants = [(1e9, True)] + ([(1e9, False)] if state in args.no_rescale_states else []) + [(0.3, True)]
         for mu, rescale in variants:                 # nothing slides first: the network solver's hypothesis
             tag = f"{state}_mu{mu:g}" + ("" if rescale else "_norescale")
             base = tight_base(state_file(args, state), mu, tag, args, rescale=rescale)
