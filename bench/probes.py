@@ -20,6 +20,7 @@ Writes bench/results/probes.json (probes_n<N>.json for another --state-n, _step<
 Usage: python bench/probes.py [--states A D] [--state-n 4000] [--seed 0] [--step 1e-6]
 """
 import argparse
+import json
 import os
 import time
 
@@ -104,6 +105,17 @@ def one_state(args, state, rescale):
     return row
 
 
+def earlier_rows(name, seed):
+    """The rows of bench/results/<name>.json for this seed (other states are kept; a state run again is
+    replaced)."""
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", f"{name}.json")
+    if not os.path.exists(path):
+        return []
+    with open(path) as handle:
+        earlier = json.load(handle)
+    return earlier["rows"] if earlier.get("seed") == seed else []
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--states", nargs="+", default=["A", "D"])
@@ -114,12 +126,12 @@ def main():
     parser.add_argument("--no-rescale-states", nargs="*", default=["D"])
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args()
-    rows = []
+    name = ("probes" + ("" if args.state_n == 4000 else f"_n{args.state_n}")
+            + ("" if args.step == 1e-6 else f"_step{args.step:g}"))
+    rows = earlier_rows(name, args.seed)
     for state in args.states:
         for rescale in [True] + ([False] if state in args.no_rescale_states else []):
-            rows.append(one_state(args, state, rescale))
-            name = ("probes" + ("" if args.state_n == 4000 else f"_n{args.state_n}")
-                    + ("" if args.step == 1e-6 else f"_step{args.step:g}"))
+            rows = [r for r in rows if (r["state"], r["rescale"]) != (state, rescale)] + [one_state(args, state, rescale)]
             report.write({"state_n": args.state_n, "seed": args.seed, "rows": rows}, name, echo=False)
 
 
