@@ -133,6 +133,18 @@ def tight_base(source, mu, tag, args, chunk=200_000, budget=5_000_000, rescale=T
     raise SystemExit(f"quasistatic: {tag} did not reach the tight criterion in {budget} steps; resume from {partial}")
 
 
+def step_end(base, tag, dq, quench, args):
+    """(eps, sigma, equilibrium, steps) at the end of the stress step Stepwise(dq) from ``base``; with
+    --collect, None unless its file holds the finished step (nothing runs)."""
+    if args.collect:
+        output = work_file(tag, args)
+        if not (os.path.exists(output) and io.load(output).attrs.get("load.finished")):
+            return None
+    out, _ = run(Stepwise(dq=dq, increments=1, inertia=1e-4, quench=quench), base, tag, args, steps=5_000_000)
+    c = out.curve
+    return np.asarray(c["eps"][-1]), np.asarray(c["sigma"][-1]), bool(c["equilibrium"][-1]), int(c["step"][-1] - c["step"][0])
+
+
 def near_cone(sim, mu):
     """Fractions of the force-carrying contacts with |F_T| >= (1 - x) mu F_N, x = 1e-4, 1e-3, 1e-2: those a
     stress increment of relative size x can bring to sliding (computed with the state's F_T and the real mu)."""
@@ -157,12 +169,10 @@ def elastic(args):
             T = tangent(start_simulation(io.load(base), base))
             cone = near_cone(start_simulation(io.load(base), base), mu) if mu < 1 else None  # mu = 1e9: no cone
             for x in args.dqs:
-                ends = []
-                for sign in (1, -1):
-                    path = Stepwise(dq=sign * x, increments=1, inertia=1e-4, quench=state in args.quench_states)
-                    out, totals = run(path, base, f"elastic_{tag}_dq{sign * x:g}", args, steps=5_000_000)
-                    ends.append((np.asarray(out.curve["eps"][-1]), np.asarray(out.curve["sigma"][-1]),
-                                 bool(out.curve["equilibrium"][-1]), int(out.curve["step"][-1] - out.curve["step"][0])))
+                ends = [step_end(base, f"elastic_{tag}_dq{sign * x:g}", sign * x, state in args.quench_states, args)
+                        for sign in (1, -1)]
+                if None in ends:                     # --collect: a step not finished is left out
+                    continue
                 (eps_p, sig_p, eq_p, steps_p), (eps_m, sig_m, eq_m, steps_m) = ends
                 de_dem = voigt(0.5 * (eps_p - eps_m), shears_doubled=True)
                 dsigma = voigt(0.5 * (sig_p - sig_m))
@@ -269,6 +279,8 @@ def main():
     parser.add_argument("--inertias", type=float, nargs="+", default=list(INERTIAS))
     parser.add_argument("--inertia", type=float, default=1e-5, help="I of the moderate and oedometric paths")
     parser.add_argument("--slope-strain", type=float, default=1e-6, help="eps_a range of the initial slope")
+    parser.add_argument("--collect", action="store_true",
+                        help="elastic: only read back the finished steps, run nothing new")
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args()
     args.states = args.states or (["A", "C", "D"] if args.study == "moderate" else ["A", "D"])
