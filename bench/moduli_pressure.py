@@ -17,10 +17,12 @@ Moduli are in units of the reference pressure P = 10 kPa (the files' reduced uni
 (bench/figures/moduli_pressure.png): B and G against P, log-log, with the P^(1/3) slope of a Hertzian
 network of fixed geometry; G / G_Voigt against z*.
 
-Usage: python bench/moduli_pressure.py [--states A C D] [--seeds 0 1] [--state-n 4000]
+Usage: python bench/moduli_pressure.py [--states A C D] [--seeds 0 1] [--state-n 4000] [--collect]
 """
 import argparse
 import copy
+import json
+import os
 
 import numpy as np
 
@@ -96,9 +98,13 @@ def main():
     parser.add_argument("--states", nargs="+", default=["A", "C", "D"])
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     parser.add_argument("--state-n", type=int, default=4000)
+    parser.add_argument("--collect", action="store_true", help="only draw the figure of the JSON's runs")
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args()
     runs, name = [], "moduli_pressure" if args.state_n == 4000 else f"moduli_pressure_n{args.state_n}"
+    if args.collect:                                 # the figure of the runs already in the JSON
+        with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", f"{name}.json")) as handle:
+            return figure(json.load(handle)["runs"], name)
     for state in args.states:
         for seed in args.seeds:
             runs.append(one_run(args, state, seed))
