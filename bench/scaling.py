@@ -185,6 +185,8 @@ def main():
     parser.add_argument("--workdir", default=WORK)
     parser.add_argument("--timeout", type=float, default=1800.0, help="per measurement, s")
     parser.add_argument("--output", default=os.path.join(HERE, "results", "scaling.json"))
+    parser.add_argument("--collect", action="store_true", help="measure nothing: the exponents and the figure "
+                        "of the entries already in the output")
     parser.add_argument("--measure", nargs=3, metavar=("TASK", "STATE", "N"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.measure:
@@ -192,8 +194,9 @@ def main():
         print(json.dumps(measure(task, state, int(n), args.workdir)))
         return
     result = json.load(open(args.output)) if os.path.exists(args.output) else {"entries": []}
-    result["entries"] = [e for e in result["entries"] if "error" not in e]  # a failed entry is retried
-    run_all(args, result)
+    if not args.collect:
+        result["entries"] = [e for e in result["entries"] if "error" not in e]  # a failed entry is retried
+        run_all(args, result)
     measured = sorted({(e["task"], e["state"]) for e in result["entries"]})   # this run's and earlier ones'
     result["exponents"] = {f"{t} {s}": exponent([e for e in result["entries"] if e["task"] == t and e["state"] == s])
                            for t, s in measured}
