@@ -160,7 +160,7 @@ def elastic(args):
     2-contact spheres stopped: state D's steps never met the kinetic bound without it). The table is
     written after each row (bench/results/quasistatic_elastic.json, "finished": false until the end).
     """
-    rows = []
+    rows, missing = [], []
     for state in args.states:
         variants = [(1e9, True)] + ([(1e9, False)] if state in args.no_rescale_states else []) + [(0.3, True)]
         for mu, rescale in variants:                 # nothing slides first: the network solver's hypothesis
@@ -172,6 +172,7 @@ def elastic(args):
                 ends = [step_end(base, f"elastic_{tag}_dq{sign * x:g}", sign * x, state in args.quench_states, args)
                         for sign in (1, -1)]
                 if None in ends:                     # --collect: a step not finished is left out
+                    missing.append({"state": state, "mu": mu, "rescale": rescale, "dq_over_p": x})
                     continue
                 (eps_p, sig_p, eq_p, steps_p), (eps_m, sig_m, eq_m, steps_m) = ends
                 de_dem = voigt(0.5 * (eps_p - eps_m), shears_doubled=True)
@@ -184,7 +185,7 @@ def elastic(args):
                 print(rows[-1], flush=True)
                 report.write({"study": "elastic", "state_n": args.state_n, "seed": args.seed, "rows": rows,
                               "finished": False}, "quasistatic_elastic", echo=False)
-    return {"rows": rows, "finished": True}
+    return {"rows": rows, "missing": missing, "finished": not missing}
 
 
 def initial_slope(curve, strain):
