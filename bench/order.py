@@ -5,7 +5,7 @@ The seed: "A = fast compression, frictionless. A' = longer agitation (Lubachevsk
 is bench/assembling.py's file (bench/work/A_n<N>_seed<s>.h5, prepared by it when missing); A' is prepared
 here (qsgran.procedures.isotropic.Recipe("A'"), glass at 10 kPa, mu = 0.3, I = 1e-4, for each of
 --agitation-times at --phi-agitation), checkpointed in bench/work/Aprime_t<time>_n<N>_seed<s>.h5 (a run stopped inside the agitation
-restarts the agitation). For each: Phi, z*, x0 and the order keys of ``qsgran analyze``
+restarts the agitation). For each: Phi, z*, x0, x2, Z(2), M1, M2 and the order keys of ``qsgran analyze``
 (qsgran.analysis.order.order_entries: global Q4, Q6, W6 of the force-carrying contacts' bonds, and their
 local means). References: random packings Q6 ~ 0 for N -> infinity (a finite sample ~ N_bonds^-1/2), FCC
 Q6 = 0.575, HCP 0.485 (Steinhardt, Nelson & Ronchetti, PRB 28, 784, 1983; tests/analysis of this repository).
@@ -18,11 +18,11 @@ import argparse
 import os
 
 from qsgran import io
-from qsgran.analysis import connectivity
 from qsgran.analysis.order import order_entries
 from qsgran.dem import Simulation
 from qsgran.params import Material, Params
 from qsgran.procedures.isotropic import Recipe
+import assembling  # bench/assembling.py, beside this script: the descriptors of its table
 import report  # bench/report.py
 import runs  # bench/runs.py
 
@@ -30,12 +30,10 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def describe(path):
-    """Phi, z*, x0 and the order keys of the equilibrated state in ``path``."""
+    """bench/assembling.py's descriptors (Phi, z*, x0, x2, Z(2), M1, M2, residuals) and the order keys of
+    the equilibrated state in ``path``."""
     sim = Simulation.from_record(io.load(path))
-    contacts, forces = sim.contacts_and_forces()
-    conn = connectivity(sim.packing, contacts, forces, frictional=True)
-    return {"phi": sim.solid_fraction, "z_star": float(conn.z_star), "x0": 100 * float(conn.x0),
-            **order_entries(sim.packing, contacts)}
+    return {**assembling.describe(sim), **order_entries(sim.packing, sim.contacts_and_forces()[0])}
 
 
 def prime_state(args, seed, duration):

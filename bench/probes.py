@@ -5,7 +5,7 @@ On states A and D (N = 4000, seed 0, glass at 10 kPa, made by bench/assembling.p
 (its ``tight_base`` files, shared): for each of the six Voigt strain directions e_k (engineering shears,
 compression positive) the cell and the grains are deformed affinely by +-``--step`` e_k (default 1e-6),
 the cell then held fixed while the DEM relaxes to the tight criterion, the rattlers and pivoting
-2-contact spheres stopped at each failed test (``Simulation.quench_zero_modes``, the rule of
+2-contact spheres stopped at each failed test (``Simulation.quench_stalled``, the rule of
 ``Stepwise(quench=True)``). Column k of the DEM's tangent is (sigma(+) - sigma(-)) / (2 step) (central:
 the second order cancels). The network's is :func:`qsgran.moduli.cauchy_tangent` (the energy Hessian's
 response plus the prestress terms; tests/moduli/test_moduli_dem.py at N = 500).
@@ -46,9 +46,7 @@ def relax(sim, budget):
             sim.run(CHUNK, until_equilibrium=True)
             return sim.step - start
         except ConvergenceError:
-            res, crit = sim.residuals(), sim.criterion
-            static = res.force < crit.force and res.torque < crit.torque
-            sim.quench_zero_modes(None if static else 2)
+            sim.quench_stalled()
     raise SystemExit(f"probes: no tight equilibrium after {budget} steps (residual force "
                      f"{sim.residuals().force:.1e}); raise --budget")
 

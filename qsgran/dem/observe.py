@@ -203,6 +203,16 @@ class Observers:
         self.state.grains.w[loose] = 0.0
         return int(np.count_nonzero(loose))
 
+    def quench_stalled(self):
+        """The quench of ``Stepwise(quench=True)``, after a failed test of the criterion: the rattlers are
+        stopped, and the 2-contact spheres too (:meth:`quench_zero_modes`, ``min_contacts`` = d) once the
+        forces, torques and stress meet the criterion, so that only their pivots' kinetic energy is left;
+        stopped earlier, their coupling to the moving network slows its relaxation (64 spheres of state
+        D, mu = 1e9: 17,400 steps against 6,800 unquenched for dq = 1e-3 P). Returns the grains quenched."""
+        res, criterion = self.residuals(), self.criterion
+        static = res.force < criterion.force and res.torque < criterion.torque and res.stress < criterion.stress
+        return self.quench_zero_modes(None if static else 2)
+
     def residuals(self):
         """Equilibrium residuals (:func:`qsgran.dem.equilibrium.residuals`) of the mobile grains."""
         grains = self.state.grains

@@ -248,9 +248,10 @@ class Recipe:
 
     def to_dict(self):
         """Attributes of the prepared file."""
+        speed, duration = self.agitation()
         return {"procedure": self.procedure, "mu0": self.friction("mu0"), "polydispersity": self.ratio(),
-                "phi0": self.phi0, "dilation": self.dilation, "agitation_speed": self.agitation()[0],
-                "agitation_time": self.agitation()[1], "phi_agitation": self.phi_agitation, "relax": list(self.relax), "stress_control": self.stress_control,
+                "phi0": self.phi0, "dilation": self.dilation, "agitation_speed": speed, "agitation_time": duration,
+                "phi_agitation": self.phi_agitation, "relax": list(self.relax), "stress_control": self.stress_control,
                 "inertia_gas": self.gas_cap(), "pressure_gas": self.pressure_gas, "coulomb_on": self.coulomb_on,
                 "rescale": bool(self.rescale), "dt_growth": self.dt_growth, "servo_periods": self.servo_periods,
                 "params": self.params.to_dict()}

@@ -181,19 +181,10 @@ class PathRun:
         """Set the stress target and run to the equilibrium criterion; one record."""
         if not self.started:
             self.sim.control, self.started, self.leg_step = leg.control, True, self.sim.step
-        while not (report := self.advance(CHECK - self.sim.step % CHECK))["equilibrium"]:
+        while not self.advance(CHECK - self.sim.step % CHECK)["equilibrium"]:
             if self.path.quench:
-                self.quench(report)
+                self.sim.quench_stalled()
         self.record(equilibrium=True, moduli=moduli)
-
-    def quench(self, report):
-        """The path's ``quench``: the rattlers stopped at every failed test of the criterion, and in 3D the
-        2-contact spheres too once the forces, torques and stress meet it (only the kinetic energy, their
-        pivots', is left): stopped earlier, their coupling to the moving network slows its relaxation
-        (64 spheres of state D, mu = 1e9: 17,400 steps against 6,800 unquenched for dq = 1e-3 P)."""
-        criterion = self.sim.criterion
-        static = all(report[f"residual.{k}"] < getattr(criterion, k) for k in ("force", "torque", "stress"))
-        self.sim.quench_zero_modes(None if static else 2)
 
     def stop_if_due(self):
         """Save and stop once ``until`` records exist."""

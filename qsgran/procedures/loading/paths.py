@@ -223,7 +223,7 @@ class Stepwise(_Path):
     sigma_a controlled (the oedometric path, stress-controlled: a collapse shows as one strain jump).
 
     ``quench`` (default False): at every test of the criterion that fails, the grains with fewer than
-    d force-carrying contacts are stopped (:meth:`qsgran.dem.Simulation.quench_zero_modes`): their
+    d force-carrying contacts are stopped (:meth:`qsgran.dem.Simulation.quench_stalled`): their
     motion is a zero mode of the network, undamped but by collisions, which a tight kinetic criterion
     would otherwise wait for (state D); the equilibrium reached is one of the same network.
     """
